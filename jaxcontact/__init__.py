@@ -1,0 +1,35 @@
+"""jaxcontact: normal impacts of spheres with DEM contact force models, in JAX.
+
+Importing jaxcontact changes no global JAX setting; enable float64 yourself with
+`jax.config.update("jax_enable_x64", True)` (the tested default).
+"""
+
+from ._collide import (
+    Collision as Collision,
+    collide as collide,
+    elastic_max_overlap as elastic_max_overlap,
+    SolverOptions as SolverOptions,
+    trajectory as trajectory,
+    Trajectory as Trajectory,
+)
+from ._contact import Contact as Contact
+from ._materials import (
+    Material as Material,
+    material as material,
+    materials as materials,
+    particle_particle_parameters as particle_particle_parameters,
+    particle_wall_parameters as particle_wall_parameters,
+    TableParameters as TableParameters,
+)
+from ._models import (
+    AbstractForceModel as AbstractForceModel,
+    Hertz as Hertz,
+    KuwabaraKono as KuwabaraKono,
+    LeeHerrmann as LeeHerrmann,
+    LinearSpringDashpot as LinearSpringDashpot,
+    NonNewtonianDashpot as NonNewtonianDashpot,
+    PowerLaw as PowerLaw,
+    Tsuji as Tsuji,
+)
+
+__version__ = "0.1.0"

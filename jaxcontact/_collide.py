@@ -1,0 +1,394 @@
+"""The solve: one normal collision as a diffrax ODE in dimensionless variables, ended by events.
+
+With D = (m*·v0²/K)^(1/(1+α)) and T = D/v0, the overlap ξ = δ/D obeys (EQUATIONS.md, "Scaling")
+
+    ξ'' = -max(ξ,0)^α - Λ·max(ξ,0)^β·sign(ξ')|ξ'|^γ,   ξ(0) = 0, ξ'(0) = 1,
+    Λ = C·D^(1+β)·v0^(γ-2)/m*,
+
+so every collision of a batch takes about the same number of steps, and absolute tolerances mean
+the same thing for a steel bead and a nylon one. The collision is solved in four chained phases,
+each a `diffrax.diffeqsolve` ended by a `diffrax.Event` whose root finder locates the crossing inside
+the last step:
+
+0. from first touch to the first peak of the repulsive force (or to maximum overlap, if earlier);
+1. on to maximum overlap, ξ' = 0 (skipped when phase 0 already stopped there);
+2. on to the force turning attractive (for an undamped model, to separation). The condition is
+   written smooth in ξ (see `_Scaled.attraction_margin`), so Newton locates it;
+3. through the attractive phase to separation (skipped when there was none).
+
+The state is carried from one phase to the next. A phase that is skipped integrates nothing
+(`t1 = t0`).
+"""
+
+import diffrax
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import jax.tree_util as jtu
+import optimistix as optx
+from jaxtyping import Array, ArrayLike, Bool, Float, Int
+
+from ._contact import Contact
+from ._models import AbstractForceModel, power, signed_power
+from ._validation import check_positive
+
+
+class Collision(eqx.Module):
+    """The outcome of one normal collision per impact velocity. Every field has the shape of `v0`.
+
+    **Fields:**
+
+    - `restitution`: e = -v_end/v0, dimensionless, with v_end the overlap rate when δ returns to 0.
+        0 where `separated` is False.
+    - `restitution_no_attraction`: -v/v0 at the instant the force first turns attractive, the
+        convention of DEM codes that end the contact there. Equal to `restitution` when the force
+        never turns attractive.
+    - `contact_time`: the time from first touch until δ is back at 0, in s. Where `separated` is
+        False, the time simulated before the budget ran out (a lower bound).
+    - `repulsive_time`: the time until the force first turns attractive, in s; equal to
+        `contact_time` when it never does.
+    - `max_overlap`: the largest overlap δ_max, in m.
+    - `max_force`: the largest repulsive force magnitude (the first peak of |F| during
+        compression), in N.
+    - `impulse_repulsive`, `impulse_attractive`: |∫F dt| over the repulsive and the attractive
+        phases (the paper's eqs. 23-24), in N s, both ≥ 0. By Newton's second law they are m*
+        times the velocity change over each phase; `impulse_repulsive - impulse_attractive`
+        = m*·v0·(1 + e).
+    - `separated`: whether δ returned to 0 within the budget (`max_steps` per phase and
+        `max_scaled_time`).
+    - `num_steps`: the number of accepted solver steps, all phases together.
+    """
+
+    restitution: Float[Array, "*batch"]
+    restitution_no_attraction: Float[Array, "*batch"]
+    contact_time: Float[Array, "*batch"]
+    repulsive_time: Float[Array, "*batch"]
+    max_overlap: Float[Array, "*batch"]
+    max_force: Float[Array, "*batch"]
+    impulse_repulsive: Float[Array, "*batch"]
+    impulse_attractive: Float[Array, "*batch"]
+    separated: Bool[Array, "*batch"]
+    num_steps: Int[Array, "*batch"]
+
+
+class Trajectory(eqx.Module):
+    """Time series of one collision per impact velocity, on `n` evenly spaced times from first touch
+    to separation (or to the end of the budget). Every field has shape `v0.shape + (n,)`.
+
+    **Fields:**
+
+    - `t`: time, in s.
+    - `overlap`: δ, in m.
+    - `velocity`: the overlap rate v = dδ/dt, in m/s.
+    - `force`: the normal force F on the overlap coordinate, in N (negative = repulsive).
+    """
+
+    t: Float[Array, "*batch n"]
+    overlap: Float[Array, "*batch n"]
+    velocity: Float[Array, "*batch n"]
+    force: Float[Array, "*batch n"]
+
+
+class SolverOptions(eqx.Module):
+    """How [`collide`][] integrates. All tolerances refer to the dimensionless overlap ξ = δ/D and
+    rate ξ' = v/v0, which are of order 1 during a collision.
+
+    **Fields:**
+
+    - `rtol`, `atol`: the step-size controller's tolerances; `None` picks 1e-8 / 1e-10 in float64
+        and 1e-5 / 1e-7 in float32.
+    - `solver`: a diffrax Runge-Kutta solver with dense output (default `diffrax.Dopri5()`).
+    - `adjoint`: how derivatives pass through the solve. The default
+        `diffrax.RecursiveCheckpointAdjoint()` serves reverse mode (`jax.grad`, `jax.vjp`);
+        for forward mode (`jax.jacfwd`, `jax.jvp`) pass `diffrax.ForwardMode()`. A mismatched pair
+        raises an error from JAX.
+    - `max_steps`: the step budget of each of the four phases. Keep it a few hundred for reverse
+        mode, whose memory grows with it.
+    - `max_scaled_time`: the time budget in units of T = D/v0 (an elastic Hertz contact lasts
+        about 3.2 T).
+    """
+
+    rtol: float | None = None
+    atol: float | None = None
+    solver: diffrax.AbstractSolver = diffrax.Dopri5()
+    adjoint: diffrax.AbstractAdjoint = diffrax.RecursiveCheckpointAdjoint()
+    max_steps: int = 512
+    max_scaled_time: float = 1e3
+
+    def tolerances(self, dtype) -> tuple[float, float, float]:
+        """(rtol, atol, root-finder tolerance) for computations in `dtype`."""
+        double = jnp.finfo(dtype).bits == 64
+        rtol = self.rtol if self.rtol is not None else (1e-8 if double else 1e-5)
+        atol = self.atol if self.atol is not None else (1e-10 if double else 1e-7)
+        root = max(min(rtol, atol) * 1e-2, 10 * float(jnp.finfo(dtype).eps))
+        return rtol, atol, root
+
+
+class _Scaled(eqx.Module):
+    """The dimensionless problem: exponents and the group Λ."""
+
+    alpha: ArrayLike
+    beta: ArrayLike
+    gamma: ArrayLike
+    lam: Array
+
+    def force(self, y):
+        """The dimensionless force -ξ'' (positive = repulsive)."""
+        xi = jnp.maximum(y[0], 0.0)
+        return power(xi, self.alpha) + self.lam * power(xi, self.beta) * signed_power(y[1], self.gamma)
+
+    def vector_field(self, t, y, args):
+        del t, args
+        return jnp.stack([y[1], -self.force(y)])
+
+    def force_rate(self, y):
+        """d(force)/dτ along the flow: zero at a peak of the repulsive force."""
+        _, rate = jax.jvp(self.force, (y,), (self.vector_field(None, y, None),))
+        return rate
+
+    def attraction_margin(self, y):
+        """Positive while the force is repulsive during the rebound, zero when it turns attractive.
+
+        With β < α the force -ξ^β·(ξ^(α-β) - Λ|ξ'|^γ) on the way out turns attractive when
+        ξ = (Λ|ξ'|^γ)^(1/(α-β)), always before ξ reaches 0 when Λ > 0. Written this way the
+        condition is smooth in ξ, where the force itself is steep near separation.
+        """
+        inverse = 1.0 / (self.alpha - self.beta)
+        rebound = jnp.maximum(-y[1], 0.0)
+        return y[0] - power(self.lam, inverse) * power(rebound, self.gamma * inverse)
+
+
+def _static(*xs) -> bool:
+    return all(isinstance(x, (int, float)) for x in xs)
+
+
+def _scale(model: AbstractForceModel, contact: Contact, v0):
+    """(problem, D in m, T in s, force scale in N) for one impact velocity v0 (m/s)."""
+    alpha, beta, gamma = model.exponents()
+    stiffness = model.stiffness(contact)
+    damping = model.damping_coefficient(contact)
+    mass = contact.mass
+    length = (mass * v0**2 / stiffness) ** (1.0 / (1.0 + alpha))
+    lam = damping * length ** (1.0 + beta) * v0 ** (gamma - 2.0) / mass
+    return _Scaled(alpha, beta, gamma, lam), length, length / v0, mass * v0**2 / length
+
+
+def _phase(problem, options, dtype, y0, t0, t1, cond_fn, root_finder):
+    """One event-terminated solve from (t0, y0) towards t1. Returns (t, y, event mask, steps, ok)."""
+    rtol, atol, _ = options.tolerances(dtype)
+    sol = diffrax.diffeqsolve(
+        diffrax.ODETerm(problem.vector_field),
+        options.solver,
+        t0,
+        t1,
+        None,
+        y0,
+        saveat=diffrax.SaveAt(t1=True),
+        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol),
+        event=diffrax.Event(cond_fn, root_finder, direction=False),
+        max_steps=options.max_steps,
+        adjoint=options.adjoint,
+        throw=False,
+    )
+    fired = jnp.any(jnp.stack(jtu.tree_leaves(sol.event_mask)))
+    return sol.ts[-1], sol.ys[-1], sol.event_mask, sol.stats["num_steps"], fired
+
+
+def _solve_scaled(problem: _Scaled, options: SolverOptions, dtype):
+    """The four phases for one dimensionless problem. Returns a dict of dimensionless results."""
+    _, _, root_tol = options.tolerances(dtype)
+    newton = optx.Newton(rtol=root_tol, atol=root_tol)
+    t_max = jnp.asarray(options.max_scaled_time, dtype)
+    zero = jnp.zeros((), dtype)
+    y_start = jnp.array([0.0, 1.0], dtype)
+
+    def at_peak(t, y, args, **kwargs):
+        return problem.force_rate(y)
+
+    def at_max_overlap(t, y, args, **kwargs):
+        return y[1]
+
+    def at_attraction(t, y, args, **kwargs):
+        return problem.attraction_margin(y)
+
+    def at_separation(t, y, args, **kwargs):
+        return y[0]
+
+    # 0. To the first peak of the repulsive force, or to maximum overlap if that comes first.
+    t0, y0, mask0, n0, fired0 = _phase(
+        problem, options, dtype, y_start, zero, t_max, (at_peak, at_max_overlap), newton
+    )
+    # 1. To maximum overlap.
+    skip1 = mask0[1] | ~fired0 | (y0[1] <= 0)
+    t1, y1, _, n1, fired1 = _phase(
+        problem, options, dtype, y0, t0, jnp.where(skip1, t0, t_max), at_max_overlap, newton
+    )
+    compressed = jnp.where(skip1, fired0, fired1)
+    t1 = jnp.where(skip1, t0, t1)
+    y1 = jnp.where(skip1, y0, y1)
+    # 2. To the force turning attractive, or to separation.
+    t2, y2, _, n2, fired2 = _phase(
+        problem,
+        options,
+        dtype,
+        y1,
+        t1,
+        jnp.where(compressed, t_max, t1),
+        at_attraction,
+        newton,
+    )
+    fired2 = fired2 & compressed
+    attracted = fired2 & (y2[0] > 0)
+    # 3. Through the attractive phase, to separation.
+    t3, y3, _, n3, fired3 = _phase(
+        problem, options, dtype, y2, t2, jnp.where(attracted, t_max, t2), at_separation, newton
+    )
+    separated = (fired2 & ~attracted) | (attracted & fired3)
+    t_end = jnp.where(attracted, t3, t2)
+    u_end = jnp.where(attracted, y3[1], y2[1])
+    # The state at the end of the repulsive phase (or of the budget, if it never ended).
+    u_rep = y2[1]
+    forces = jnp.stack([problem.force(y_start), problem.force(y0), problem.force(y1)])
+    return dict(
+        restitution=jnp.where(separated, -u_end, 0.0),
+        restitution_no_attraction=jnp.where(fired2, -u_rep, 0.0),
+        contact_time=t_end,
+        repulsive_time=jnp.where(fired2, t2, t_end),
+        max_overlap=y1[0],
+        max_force=jnp.max(forces),
+        impulse_repulsive=1.0 - u_rep,
+        impulse_attractive=jnp.where(attracted, u_end - u_rep, 0.0),
+        separated=separated,
+        num_steps=n0 + n1 + n2 + n3,
+        t_end=t_end,
+    )
+
+
+def _collide_one(model, contact, v0, options):
+    problem, length, time, force = _scale(model, contact, v0)
+    s = _solve_scaled(problem, options, v0.dtype)
+    momentum = contact.mass * v0
+    return Collision(
+        restitution=s["restitution"],
+        restitution_no_attraction=s["restitution_no_attraction"],
+        contact_time=time * s["contact_time"],
+        repulsive_time=time * s["repulsive_time"],
+        max_overlap=length * s["max_overlap"],
+        max_force=force * s["max_force"],
+        impulse_repulsive=momentum * s["impulse_repulsive"],
+        impulse_attractive=momentum * s["impulse_attractive"],
+        separated=s["separated"],
+        num_steps=s["num_steps"],
+    )
+
+
+@eqx.filter_jit
+def _collide_flat(model, contact, v0, options):
+    return jax.vmap(_collide_one, in_axes=(None, None, 0, None))(model, contact, v0, options)
+
+
+def _prepare(model, contact, v0):
+    """Check inputs and cast every floating leaf to the computation's dtype (that of `v0`)."""
+    if not isinstance(model, AbstractForceModel):
+        raise TypeError(f"`model` must be a jaxcontact force model, got {type(model).__name__}")
+    if not isinstance(contact, Contact):
+        raise TypeError(f"`contact` must be a jaxcontact.Contact, got {type(contact).__name__}")
+    check_positive("v0", v0)
+    v0 = jnp.asarray(v0)
+    dtype = v0.dtype if jnp.issubdtype(v0.dtype, jnp.floating) else jnp.result_type(float)
+    cast = lambda x: jnp.asarray(x, dtype) if eqx.is_array_like(x) else x  # noqa: E731
+    model, contact = jtu.tree_map(cast, (model, contact))
+    return model, contact, v0.astype(dtype)
+
+
+def collide(model: AbstractForceModel, contact: Contact, v0: ArrayLike, **solver_options) -> Collision:
+    """Simulate the normal impact at each velocity in `v0`.
+
+    One call is one jit-compiled computation, `jax.vmap`-ped over the velocities; later calls with
+    new values of the same shapes reuse the compilation. `collide` composes with the user's own
+    `jax.jit`, `jax.vmap` (over models, contacts or velocities) and derivatives: with the default
+    adjoint use `jax.grad`/`jax.vjp`; for `jax.jacfwd`/`jax.jvp` pass
+    `adjoint=diffrax.ForwardMode()`.
+
+    **Arguments:**
+
+    - `model`: a force model, e.g. [`NonNewtonianDashpot`][] (its parameters in SI units).
+    - `contact`: the [`Contact`][] (m* in kg, R* in m, E* in Pa).
+    - `v0`: the impact (approach) velocities, in m/s, > 0; any shape.
+    - `**solver_options`: fields of [`SolverOptions`][] (`rtol`, `atol`, `solver`, `adjoint`,
+        `max_steps`, `max_scaled_time`).
+
+    **Returns:**
+
+    A [`Collision`][] whose every field has the shape of `v0` (SI units: s, m, N, N s).
+
+    Computations run in `v0`'s floating dtype (JAX's default float dtype for Python numbers or
+    integers). Non-positive or non-finite concrete `v0`, and invalid model or contact fields, raise
+    `ValueError` before anything is compiled; traced values are not checked. A collision that does
+    not separate within the budget is flagged by `separated = False` and has restitution 0.
+    """
+    options = SolverOptions(**solver_options)
+    model, contact, v0 = _prepare(model, contact, v0)
+    out = _collide_flat(model, contact, v0.reshape(-1), options)
+    return jtu.tree_map(lambda x: x.reshape(v0.shape), out)
+
+
+def _trajectory_one(model, contact, v0, options, n):
+    problem, length, time, force = _scale(model, contact, v0)
+    t_end = _solve_scaled(problem, options, v0.dtype)["t_end"]
+    rtol, atol, _ = options.tolerances(v0.dtype)
+    ts = t_end * jnp.linspace(0.0, 1.0, n, dtype=v0.dtype)
+    sol = diffrax.diffeqsolve(
+        diffrax.ODETerm(problem.vector_field),
+        options.solver,
+        0.0,
+        t_end,
+        None,
+        jnp.array([0.0, 1.0], v0.dtype),
+        saveat=diffrax.SaveAt(ts=ts),
+        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol),
+        max_steps=4 * options.max_steps,
+        adjoint=options.adjoint,
+        throw=False,
+    )
+    ys = sol.ys
+    return Trajectory(
+        t=time * ts,
+        overlap=length * ys[:, 0],
+        velocity=v0 * ys[:, 1],
+        force=-force * jax.vmap(problem.force)(ys),
+    )
+
+
+@eqx.filter_jit
+def _trajectory_flat(model, contact, v0, options, n):
+    return jax.vmap(_trajectory_one, in_axes=(None, None, 0, None, None))(model, contact, v0, options, n)
+
+
+def trajectory(
+    model: AbstractForceModel, contact: Contact, v0: ArrayLike, n: int = 200, **solver_options
+) -> Trajectory:
+    """The time series δ(t), v(t), F(t) of the collisions at `v0`, for plots.
+
+    **Arguments:**
+
+    - `model`, `contact`, `v0`, `**solver_options`: as for [`collide`][] (SI units; v0 in m/s).
+    - `n`: the number of evenly spaced samples from first touch to separation.
+
+    **Returns:**
+
+    A [`Trajectory`][] with fields of shape `v0.shape + (n,)`: t in s, δ in m, v in m/s, F in N.
+    """
+    if not isinstance(n, int) or n < 2:
+        raise ValueError(f"`n` must be an integer ≥ 2, got {n!r}")
+    options = SolverOptions(**solver_options)
+    model, contact, v0 = _prepare(model, contact, v0)
+    out = _trajectory_flat(model, contact, v0.reshape(-1), options, n)
+    return jtu.tree_map(lambda x: x.reshape(v0.shape + (n,)), out)
+
+
+def elastic_max_overlap(contact: Contact, v0, stiffness=None):
+    """Hertz's maximum overlap (5·m*·v0²/(4K))^(2/5), in m, for v0 in m/s (K in N m^-3/2; default
+    Hertz's 4/3·E*·√R*). An upper bound on the maximum overlap of every dissipative Hertz-based model."""
+    stiffness = contact.hertz_stiffness if stiffness is None else stiffness
+    return (5.0 * contact.mass * jnp.asarray(v0) ** 2 / (4.0 * stiffness)) ** 0.4

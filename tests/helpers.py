@@ -1,0 +1,125 @@
+"""Independent references for the tests: closed forms, and a scipy `solve_ivp` solve of the same
+equation of motion written from EQUATIONS.md, sharing no code with jaxcontact."""
+
+import dataclasses
+import math
+
+import diffrax
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import minimize_scalar
+from scipy.special import gamma as gamma_fn
+
+# Shared solver settings, so that tests reuse compiled functions (one compile per model class and
+# shape). Tight: float64 at rtol 1e-12.
+TIGHT = dict(rtol=1e-12, atol=1e-14, max_steps=4096, solver=diffrax.Tsit5())
+VELOCITIES = np.array([0.05, 0.8, 1.6, 2.6])
+
+
+def hertz_contact_time_factor() -> float:
+    """t_c·v0/δ_max for an elastic Hertz impact: 2∫₀¹(1 - x^{5/2})^{-1/2}dx = (4/5)√π Γ(2/5)/Γ(9/10)."""
+    return 0.8 * math.sqrt(math.pi) * gamma_fn(0.4) / gamma_fn(0.9)
+
+
+@dataclasses.dataclass
+class Reference:
+    restitution: float
+    restitution_no_attraction: float
+    contact_time: float
+    repulsive_time: float
+    max_overlap: float
+    max_force: float
+    impulse_repulsive: float
+    impulse_attractive: float
+
+
+def reference_collision(mass, stiffness, damping, alpha, beta, gamma, v0, rtol=1e-12) -> Reference:
+    """Solve m δ'' = -K max(δ,0)^α - C max(δ,0)^β sign(v)|v|^γ (SI units) with scipy's DOP853,
+    integrating ∫F dt as a third state, with events at maximum overlap, at the force turning
+    attractive and at separation."""
+
+    def force(d, v):
+        dp = max(d, 0.0)
+        damp_pos = 1.0 if beta == 0 else dp**beta
+        return -(stiffness * dp**alpha + damping * damp_pos * math.copysign(abs(v) ** gamma, v))
+
+    def rhs(t, y):
+        f = force(y[0], y[1])
+        return [y[1], f / mass, f]
+
+    def separation(t, y):
+        return y[0]
+
+    separation.terminal = True
+    separation.direction = -1
+
+    def attraction(t, y):
+        # The force divided by δ^β: it changes sign once, where F itself touches zero twice near
+        # separation (and scipy, checking signs at step ends, can miss the hump between).
+        dp = max(y[0], 0.0)
+        return -(stiffness * dp ** (alpha - beta) + damping * math.copysign(abs(y[1]) ** gamma, y[1]))
+
+    attraction.direction = 1
+
+    def turning(t, y):
+        return y[1]
+
+    turning.direction = -1
+
+    scale_t = (mass * v0**2 / stiffness) ** (1 / (1 + alpha)) / v0
+    sol = solve_ivp(
+        rhs,
+        (0.0, 1e4 * scale_t),
+        [0.0, v0, 0.0],
+        method="DOP853",
+        rtol=rtol,
+        atol=[1e-14 * v0 * scale_t, 1e-14 * v0, 1e-16],
+        events=[separation, attraction, turning],
+        dense_output=True,
+    )
+    assert sol.status == 1, "reference collision did not separate"
+    t_end = sol.t_events[0][0]
+    y_end = sol.y_events[0][0]
+    if len(sol.t_events[1]):
+        t_rep, y_rep = sol.t_events[1][0], sol.y_events[1][0]
+    else:
+        t_rep, y_rep = t_end, y_end
+    t_turn = sol.t_events[2][0]
+    # The largest repulsive force: a fine grid over the compression, then a bounded refinement.
+    grid = np.linspace(0.0, t_turn, 4001)
+    mags = np.array([-force(*sol.sol(t)[:2]) for t in grid])
+    i = int(np.argmax(mags))
+    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
+    best = max(mags[i], mags[0])
+    if 0 < i < len(grid) - 1:
+        res = minimize_scalar(
+            lambda t: force(*sol.sol(t)[:2]), bounds=(lo, hi), method="bounded", options={"xatol": 1e-16}
+        )
+        best = max(best, -res.fun)
+    return Reference(
+        restitution=-y_end[1] / v0,
+        restitution_no_attraction=-y_rep[1] / v0,
+        contact_time=t_end,
+        repulsive_time=t_rep,
+        max_overlap=sol.y_events[2][0][0],
+        max_force=best,
+        impulse_repulsive=-y_rep[2],
+        impulse_attractive=y_end[2] - y_rep[2],
+    )
+
+
+def hertz_stiffness(contact) -> float:
+    """4/3 E* √R*, in N m^-3/2, from the contact's fields."""
+    return 4.0 / 3.0 * float(contact.modulus) * math.sqrt(float(contact.radius))
+
+
+def effective(a, b=None):
+    """(m*, R*, E*) of two spheres given as (E, ν, ρ, R) tuples, or of a sphere on a wall (b = (E, ν))."""
+    ea, nua, rhoa, ra = a
+    ma = rhoa * 4 / 3 * math.pi * ra**3
+    if len(b) == 2:
+        eb, nub = b
+        return ma, ra, 1 / ((1 - nua**2) / ea + (1 - nub**2) / eb)
+    eb, nub, rhob, rb = b
+    mb = rhob * 4 / 3 * math.pi * rb**3
+    return ma * mb / (ma + mb), ra * rb / (ra + rb), 1 / ((1 - nua**2) / ea + (1 - nub**2) / eb)
