@@ -5,12 +5,12 @@ Importing jaxcontact changes no global JAX setting; enable float64 yourself with
 """
 
 from ._collide import (
-    Collision as Collision,
     collide as collide,
+    Collision as Collision,
     elastic_max_overlap as elastic_max_overlap,
     SolverOptions as SolverOptions,
-    trajectory as trajectory,
     Trajectory as Trajectory,
+    trajectory as trajectory,
 )
 from ._contact import Contact as Contact
 from ._materials import (

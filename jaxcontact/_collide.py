@@ -25,8 +25,8 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import jax.tree_util as jtu
-import optimistix as optx
 from jaxtyping import Array, ArrayLike, Bool, Float, Int
+import optimistix as optx
 
 from ._contact import Contact
 from ._models import AbstractForceModel, power, signed_power

@@ -2,11 +2,11 @@
 
 import math
 
-import jax.numpy as jnp
-import jaxcontact as jc
 import numpy as np
 import pytest
-from helpers import TIGHT, VELOCITIES, hertz_contact_time_factor
+
+from helpers import hertz_contact_time_factor, TIGHT, VELOCITIES
+import jaxcontact as jc
 
 WIDE = np.array([0.01, 0.1, 1.0, 10.0])
 

@@ -3,10 +3,11 @@
 import diffrax
 import jax
 import jax.numpy as jnp
-import jaxcontact as jc
 import numpy as np
 import pytest
+
 from helpers import TIGHT
+import jaxcontact as jc
 
 V = jnp.array([0.5, 1.6, 2.6])
 FIELDS = ["restitution", "contact_time", "repulsive_time", "impulse_repulsive", "impulse_attractive"]

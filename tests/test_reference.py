@@ -1,10 +1,11 @@
 """Every model, several materials, sphere/sphere and sphere/wall: against scipy's DOP853 at tight
 tolerance (tests/helpers.py), field by field."""
 
-import jaxcontact as jc
 import numpy as np
 import pytest
-from helpers import TIGHT, hertz_stiffness, reference_collision
+
+from helpers import hertz_stiffness, reference_collision, TIGHT
+import jaxcontact as jc
 
 V = np.array([0.3, 1.0, 2.6])
 

@@ -1,0 +1,146 @@
+"""Shapes, transformations (jit, vmap over models/contacts/velocities), no recompiles, bad input,
+float32, and the bundled data."""
+
+import subprocess
+import sys
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxcontact as jc
+from jaxcontact import _collide
+
+V = jnp.array([0.5, 1.0, 1.5, 2.5])
+
+
+@pytest.fixture(scope="module")
+def contact(materials):
+    return jc.Contact.sphere_wall(materials["SS"], materials["SS"])
+
+
+def test_shapes(contact):
+    model = jc.NonNewtonianDashpot(1.74e5, 1.48)
+    out = jc.collide(model, contact, V.reshape(2, 2))
+    for leaf in jax.tree.leaves(out):
+        assert leaf.shape == (2, 2)
+    flat = jc.collide(model, contact, V)
+    np.testing.assert_array_equal(out.restitution.reshape(-1), flat.restitution)
+    scalar = jc.collide(model, contact, 1.0)
+    assert scalar.restitution.shape == ()
+    np.testing.assert_allclose(scalar.restitution, flat.restitution[1], rtol=1e-11)
+    traj = jc.trajectory(model, contact, V[:2], n=50)
+    assert traj.t.shape == traj.force.shape == (2, 50)
+    np.testing.assert_allclose(traj.t[:, -1], flat.contact_time[:2], rtol=1e-12)
+    np.testing.assert_allclose(traj.overlap[:, 0], 0.0, atol=1e-30)
+    np.testing.assert_allclose(traj.velocity[:, -1] / V[:2], -flat.restitution[:2], rtol=1e-6)
+
+
+def test_vmap_over_models_and_contacts_matches_one_at_a_time(materials, contact):
+    mus = jnp.array([1e4, 1e5, 1e6])
+    batched = jax.vmap(lambda mu: jc.collide(jc.NonNewtonianDashpot(mu, 1.3), contact, V).restitution)(mus)
+    for i, mu in enumerate(mus):
+        single = jc.collide(jc.NonNewtonianDashpot(mu, 1.3), contact, V).restitution
+        np.testing.assert_allclose(batched[i], single, rtol=1e-12)
+    spheres = [materials[a] for a in ("SS", "NY", "GB")]
+    contacts = [jc.Contact.sphere_wall(s, materials["SS"]) for s in spheres]
+    stacked = jax.tree.map(lambda *xs: jnp.stack([jnp.asarray(x) for x in xs]), *contacts)
+    model = jc.NonNewtonianDashpot(1e5, 1.3)
+    jitted = jax.jit(jax.vmap(lambda c: jc.collide(model, c, V).contact_time))(stacked)
+    for i, c in enumerate(contacts):
+        np.testing.assert_allclose(jitted[i], jc.collide(model, c, V).contact_time, rtol=1e-12)
+
+
+def test_results_do_not_depend_on_the_batch(contact):
+    model = jc.NonNewtonianDashpot(1.74e5, 1.48)
+    together = jc.collide(model, contact, V)
+    alone = [jc.collide(model, contact, V[i : i + 1]).restitution[0] for i in range(len(V))]
+    # Equal to far below the solver tolerance (vectorised code may round differently).
+    np.testing.assert_allclose(together.restitution, alone, rtol=1e-11)
+
+
+def test_no_recompile_for_new_values(contact):
+    model = jc.NonNewtonianDashpot(1.74e5, 1.48)
+    jc.collide(model, contact, V)
+    size = _collide._collide_flat._cached._cache_size()
+    for mu, n in [(2e5, 1.2), (3e4, 0.5)]:
+        jc.collide(jc.NonNewtonianDashpot(mu, n), jc.Contact(2e-3, 3e-3, 5e10), V * 1.1)
+    assert _collide._collide_flat._cached._cache_size() == size
+
+
+@pytest.mark.parametrize(
+    "make, name",
+    [
+        (lambda c: jc.collide(jc.Hertz(), c, jnp.array([1.0, -1.0])), "v0"),
+        (lambda c: jc.collide(jc.Hertz(), c, 0.0), "v0"),
+        (lambda c: jc.collide(jc.Hertz(), c, float("nan")), "v0"),
+        (lambda c: jc.NonNewtonianDashpot(-1.0, 1.0), "mu"),
+        (lambda c: jc.NonNewtonianDashpot(0.0, 1.0), "mu"),
+        (lambda c: jc.NonNewtonianDashpot(1e5, 0.0), "n"),
+        (lambda c: jc.Material(-1.0, 0.3, 8000.0, 2e-3), "youngs_modulus"),
+        (lambda c: jc.Material(2e11, 0.3, 0.0, 2e-3), "density"),
+        (lambda c: jc.Material(2e11, 0.3, 8000.0, -2e-3), "radius"),
+        (lambda c: jc.Material(2e11, 0.7, 8000.0, 2e-3), "poisson_ratio"),
+        (lambda c: jc.Contact(1e-3, 1e-3, 0.0), "modulus"),
+        (lambda c: jc.KuwabaraKono(-5.0), "damping"),
+        (lambda c: jc.LinearSpringDashpot(0.0, 1.0), "stiffness"),
+        (lambda c: jc.PowerLaw(1.0, 0.0, 1.0, 1.0), "stiffness"),
+        (lambda c: jc.material("XX"), "XX"),
+    ],
+)
+def test_bad_input_raises_value_error_naming_it(contact, make, name):
+    with pytest.raises(ValueError, match=name):
+        make(contact)
+
+
+FLOAT32 = """
+import json, jax.numpy as jnp, jaxcontact as jc
+m = jc.materials()
+c = jc.Contact.sphere_wall(m["SS"], m["SS"])
+out = jc.collide(jc.NonNewtonianDashpot(1.74e5, 1.48), c, jnp.linspace(0.05, 3.0, 16))
+assert out.restitution.dtype == jnp.float32
+fields = ("restitution", "contact_time", "separated")
+print(json.dumps({k: [float(x) for x in getattr(out, k)] for k in fields}))
+"""
+
+
+def test_float32_within_documented_accuracy(contact):
+    """A user who leaves JAX in its default float32: the same call, in a fresh process."""
+    import json
+
+    run = subprocess.run([sys.executable, "-c", FLOAT32], check=True, capture_output=True, text=True)
+    f32 = json.loads(run.stdout)
+    f64 = jc.collide(jc.NonNewtonianDashpot(1.74e5, 1.48), contact, jnp.linspace(0.05, 3.0, 16))
+    assert all(f32["separated"])
+    # Documented in README: float32 restitution within 5e-4 and times within 5e-4 relative.
+    np.testing.assert_allclose(f32["restitution"], f64.restitution, atol=5e-4)
+    np.testing.assert_allclose(f32["contact_time"], f64.contact_time, rtol=5e-4)
+
+
+def test_default_tolerance_accuracy(contact):
+    """The defaults (rtol 1e-8) against the closed forms, at the accuracy the README states."""
+    e = 0.7
+    lsd = jc.collide(jc.LinearSpringDashpot.from_restitution(e, 2e6, contact), contact, V)
+    np.testing.assert_allclose(lsd.restitution, e, atol=1e-6)
+    hertz = jc.collide(jc.Hertz(), contact, V)
+    np.testing.assert_allclose(hertz.restitution, 1.0, atol=1e-6)
+
+
+def test_bundled_tables(materials):
+    assert list(materials) == ["SS", "LCS", "BR", "CS", "Ti", "Al", "GB", "NY", "AC", "DE", "CE"]
+    assert materials["BR"].youngs_modulus == 1.01e11 and materials["Al"].radius == pytest.approx(1.59e-3)
+    wall = jc.particle_wall_parameters()
+    assert set(wall) == set(materials) | {"PP"}
+    assert (wall["LCS"].mu, wall["LCS"].n) == (1.35e5, 1.72)
+    assert (wall["PP"].mu, wall["PP"].n) == (5.39e3, 0.21)
+    pair = jc.particle_particle_parameters()
+    assert (pair["BR"].mu, pair["BR"].n, pair["LE"].v_min) == (2.75e6, 0.96, None)
+
+
+def test_import_changes_no_global_setting():
+    code = (
+        "import jax; before = jax.config.jax_enable_x64; import jaxcontact; "
+        "assert jax.config.jax_enable_x64 == before"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
