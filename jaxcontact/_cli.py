@@ -83,6 +83,7 @@ def _demo(args) -> int:
         out / "restitution_table3.png",
         title="Restitution on the SS 304 plate, generated from Table 3 (Alizadeh et al. 2013)",
         note="Curves computed by jaxcontact from the paper's fitted (mu, n); not measured data.",
+        fitted_range=(0.8, 2.6),
     )
     print(f"\n{'sphere':6s} {'mu':>9s} {'n':>5s}   e(0.8)   e(1.6)   e(2.6)")
     for abbr, at in table.items():

@@ -6,12 +6,13 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 METALS = ("SS", "LCS", "BR", "CS", "Ti", "Al")
 
 
-def restitution_curves(curves: dict, path, *, title: str, note: str = "") -> pathlib.Path:
+def restitution_curves(
+    curves: dict, path, *, title: str, note: str = "", fitted_range: tuple[float, float] | None = None
+) -> pathlib.Path:
     """Restitution against impact velocity, metallic and non-metallic spheres in two panels.
 
     **Arguments:**
@@ -19,6 +20,7 @@ def restitution_curves(curves: dict, path, *, title: str, note: str = "") -> pat
     - `curves`: abbreviation -> (v0 in m/s, restitution) arrays.
     - `path`: the PNG to write (an SVG is written beside it).
     - `title`: the figure title; `note`: a line of provenance printed under the axes.
+    - `fitted_range`: (v_min, v_max) in m/s of the data the parameters were fitted to, shaded.
 
     **Returns:**
 
@@ -32,6 +34,8 @@ def restitution_curves(curves: dict, path, *, title: str, note: str = "") -> pat
         (axes[0], metals, "metallic spheres"),
         (axes[1], others, "non-metallic spheres"),
     ]:
+        if fitted_range is not None:
+            ax.axvspan(*fitted_range, color="0.92", zorder=0, label="range fitted in the paper")
         for abbr, (v, e) in group.items():
             ax.plot(v, e, label=abbr)
         ax.set_xlabel("impact velocity $v_0$ (m/s)")
@@ -48,7 +52,3 @@ def restitution_curves(curves: dict, path, *, title: str, note: str = "") -> pat
     fig.savefig(path.with_suffix(".svg"))
     plt.close(fig)
     return path
-
-
-def as_numpy(x):
-    return np.asarray(x)

@@ -156,71 +156,47 @@ class Hertz(AbstractForceModel):
         return jnp.zeros_like(contact.hertz_stiffness)
 
 
-class LeeHerrmann(AbstractForceModel):
-    """Lee & Herrmann: a Hertz spring and a linear dashpot, F = -4/3·E*·√R*·δ^{3/2} - C·v."""
+class _AbstractHertzDashpot(AbstractForceModel):
+    """A Hertz spring and a dashpot with one adjustable coefficient C, in SI units."""
 
     damping: ArrayLike
 
     def __init__(self, damping):
         """**Arguments:**
 
-        - `damping`: C > 0, in N s/m.
+        - `damping`: C > 0, in N m^-β (m/s)^-1 (see the class docstring for β).
         """
         self.damping = damping
 
     def __check_init__(self):
         check_positive("damping", self.damping)
+
+    def stiffness(self, contact):
+        return contact.hertz_stiffness
+
+    def damping_coefficient(self, contact):
+        return jnp.asarray(self.damping)
+
+
+class LeeHerrmann(_AbstractHertzDashpot):
+    """Lee & Herrmann: a Hertz spring and a linear dashpot, F = -4/3·E*·√R*·δ^{3/2} - C·v.
+    `damping` C is in N s/m."""
 
     def exponents(self):
         return 1.5, 0.0, 1.0
 
-    def stiffness(self, contact):
-        return contact.hertz_stiffness
 
-    def damping_coefficient(self, contact):
-        return jnp.asarray(self.damping)
-
-
-class KuwabaraKono(AbstractForceModel):
-    """Kuwabara & Kono (also Brilliantov et al.): F = -4/3·E*·√R*·δ^{3/2} - C·δ^{1/2}·v."""
-
-    damping: ArrayLike
-
-    def __init__(self, damping):
-        """**Arguments:**
-
-        - `damping`: C > 0, in N s m^-3/2.
-        """
-        self.damping = damping
-
-    def __check_init__(self):
-        check_positive("damping", self.damping)
+class KuwabaraKono(_AbstractHertzDashpot):
+    """Kuwabara & Kono (also Brilliantov et al.): F = -4/3·E*·√R*·δ^{3/2} - C·δ^{1/2}·v.
+    `damping` C is in N s m^-3/2."""
 
     def exponents(self):
         return 1.5, 0.5, 1.0
 
-    def stiffness(self, contact):
-        return contact.hertz_stiffness
 
-    def damping_coefficient(self, contact):
-        return jnp.asarray(self.damping)
-
-
-class Tsuji(AbstractForceModel):
+class Tsuji(_AbstractHertzDashpot):
     """Tsuji et al.: F = -4/3·E*·√R*·δ^{3/2} - C·δ^{1/4}·v, whose restitution does not depend on v0
-    when C = α_d·√(m*·K) (see [`Tsuji.from_restitution`][])."""
-
-    damping: ArrayLike
-
-    def __init__(self, damping):
-        """**Arguments:**
-
-        - `damping`: C > 0, in N s m^-5/4.
-        """
-        self.damping = damping
-
-    def __check_init__(self):
-        check_positive("damping", self.damping)
+    when C = α_d·√(m*·K) (see [`Tsuji.from_restitution`][]). `damping` C is in N s m^-5/4."""
 
     @classmethod
     def from_restitution(cls, restitution, contact: Contact) -> "Tsuji":
@@ -242,12 +218,6 @@ class Tsuji(AbstractForceModel):
 
     def exponents(self):
         return 1.5, 0.25, 1.0
-
-    def stiffness(self, contact):
-        return contact.hertz_stiffness
-
-    def damping_coefficient(self, contact):
-        return jnp.asarray(self.damping)
 
 
 class LinearSpringDashpot(AbstractForceModel):

@@ -87,7 +87,8 @@ def test_momentum(wall_contact, materials):
             h = (t[:, -1] - t[:, 0]) / (t.shape[1] - 1)
             simpson = h / 3 * (f[:, 0] + f[:, -1] + 4 * f[:, 1:-1:2].sum(1) + 2 * f[:, 2:-1:2].sum(1))
             net = out.impulse_repulsive - out.impulse_attractive
-            np.testing.assert_allclose(-simpson, net, rtol=1e-6)
+            # Simpson is only O(h^1.25) accurate where F ~ t^(1/4) (Tsuji) at first touch.
+            np.testing.assert_allclose(-simpson, net, rtol=2e-5)
             np.testing.assert_allclose(
                 net, float(contact.mass) * VELOCITIES * (1 + out.restitution), rtol=1e-9
             )
