@@ -72,15 +72,18 @@ def test_nonnewtonian_trend(wall_contact, n, sign):
 
 def test_momentum(wall_contact, materials):
     pair = jc.Contact.sphere_sphere(materials["Al"], materials["Al"])
-    models = [
-        jc.NonNewtonianDashpot(1.74e5, 1.48),
-        jc.KuwabaraKono(2.0e3),
-        jc.Tsuji.from_restitution(0.6, wall_contact),
-        jc.LeeHerrmann(5.0),
-    ]
     for contact in [wall_contact, pair]:
+        models = [
+            jc.NonNewtonianDashpot(1.74e5, 1.48),
+            jc.KuwabaraKono(2.0e3),
+            # Calibrated per contact: the wall's damping over-damps the lighter pair (which then
+            # does not separate, and is flagged so).
+            jc.Tsuji.from_restitution(0.6, contact),
+            jc.LeeHerrmann(0.2),
+        ]
         for model in models:
             out = jc.collide(model, contact, VELOCITIES, **TIGHT)
+            assert np.all(out.separated)
             # Quadrature of the force along the trajectory, by Simpson's rule on a fine grid.
             traj = jc.trajectory(model, contact, VELOCITIES, n=4001, **TIGHT)
             t, f = np.asarray(traj.t), np.asarray(traj.force)
