@@ -158,10 +158,6 @@ class _Scaled(eqx.Module):
         return y[0] - power(self.lam, inverse) * power(rebound, self.gamma * inverse)
 
 
-def _static(*xs) -> bool:
-    return all(isinstance(x, (int, float)) for x in xs)
-
-
 def _scale(model: AbstractForceModel, contact: Contact, v0):
     """(problem, D in m, T in s, force scale in N) for one impact velocity v0 (m/s)."""
     alpha, beta, gamma = model.exponents()
