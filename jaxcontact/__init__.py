@@ -4,6 +4,14 @@ Importing jaxcontact changes no global JAX setting; enable float64 yourself with
 `jax.config.update("jax_enable_x64", True)` (the tested default).
 """
 
+from ._calibrate import (
+    calibrate as calibrate,
+    calibrate_batch as calibrate_batch,
+    Calibration as Calibration,
+    compare_models as compare_models,
+    ModelComparison as ModelComparison,
+    starting_model as starting_model,
+)
 from ._collide import (
     collide as collide,
     Collision as Collision,
@@ -30,6 +38,11 @@ from ._models import (
     NonNewtonianDashpot as NonNewtonianDashpot,
     PowerLaw as PowerLaw,
     Tsuji as Tsuji,
+)
+from ._restitution_data import (
+    load_restitution as load_restitution,
+    RestitutionData as RestitutionData,
+    write_restitution as write_restitution,
 )
 
 __version__ = "0.1.0"

@@ -2,6 +2,7 @@
 
 import argparse
 import csv
+import json
 import os
 import pathlib
 import sys
@@ -93,6 +94,232 @@ def _demo(args) -> int:
     return 0
 
 
+_MODELS = {
+    "nonnewtonian": "NonNewtonianDashpot",
+    "kuwabara-kono": "KuwabaraKono",
+    "tsuji": "Tsuji",
+    "lee-herrmann": "LeeHerrmann",
+}
+
+
+def _velocities(text: str):
+    """'a:b:n' -> n evenly spaced velocities from a to b (m/s); 'a,b,c' -> those."""
+    import numpy as np
+
+    try:
+        if ":" in text:
+            a, b, n = text.split(":")
+            out = np.linspace(float(a), float(b), int(n))
+        else:
+            out = np.array([float(x) for x in text.split(",")])
+    except ValueError:
+        raise ValueError(f"--v must be 'start:stop:count' or 'v1,v2,...' in m/s, got {text!r}") from None
+    if out.size == 0 or not np.all(np.isfinite(out) & (out > 0)):
+        raise ValueError(f"--v must give positive finite velocities in m/s, got {text!r}")
+    return out
+
+
+def _contact(args):
+    """The Contact and a description of it, from --sphere/--wall/--pair and the overrides."""
+    import jaxcontact as jc
+
+    overrides = {
+        "radius": args.radius,
+        "density": args.density,
+        "youngs_modulus": args.youngs,
+        "poisson_ratio": args.poisson,
+    }
+    given = {k: v for k, v in overrides.items() if v is not None}
+    if args.pair:
+        if args.sphere or given:
+            raise ValueError(
+                "--pair takes two Table 1 spheres; it cannot be combined with --sphere or overrides"
+            )
+        a, b = (jc.material(x) for x in args.pair)
+        return jc.Contact.sphere_sphere(
+            a, b
+        ), f"{args.pair[0]} sphere on {args.pair[1]} sphere (Table 1 properties)"
+    if args.sphere:
+        sphere = jc.material(args.sphere)
+        fields = dict(
+            youngs_modulus=sphere.youngs_modulus,
+            poisson_ratio=sphere.poisson_ratio,
+            density=sphere.density,
+            radius=sphere.radius,
+        )
+        name = args.sphere
+    else:
+        missing = [
+            f"--{k}"
+            for k, flag in zip(overrides, ("radius", "density", "youngs", "poisson"), strict=True)
+            if overrides[k] is None
+        ]
+        if missing:
+            raise ValueError(
+                "give --sphere ABBR (a Table 1 sphere), or all of --radius --density --youngs --poisson; "
+                f"missing {' '.join(missing)}"
+            )
+        fields, name = {}, "custom"
+    fields.update(given)
+    sphere = jc.Material(name=name, **fields)
+    wall = jc.material(args.wall)
+    changed = f" with {', '.join(f'{k}={v:g}' for k, v in given.items())} (SI)" if given else ""
+    return jc.Contact.sphere_wall(sphere, wall), f"{name} sphere{changed} on {args.wall} plate"
+
+
+def _progress(k, loss):
+    import numpy as np
+
+    print(f"  iteration {int(np.max(k)) + 1:3d}: loss {float(np.max(loss)):.6g}", file=sys.stderr, flush=True)
+
+
+def _fit(args) -> int:
+    """Fit a contact model to restitution data and report the parameters with their errors."""
+    import numpy as np
+
+    import jaxcontact as jc
+
+    from ._figures import calibration_plot
+
+    data = jc.load_restitution(args.data)
+    contact, described = _contact(args)
+    cls = getattr(jc, _MODELS[args.model])
+    if cls is jc.NonNewtonianDashpot and (args.mu0 is not None or args.n0 is not None):
+        guess = jc.starting_model(cls, contact, data.v0, data.restitution)
+        start = jc.NonNewtonianDashpot(
+            args.mu0 if args.mu0 is not None else float(guess.mu), args.n0 if args.n0 is not None else 1.0
+        )
+    elif args.damping0 is not None and cls is not jc.NonNewtonianDashpot:
+        start = cls(args.damping0)
+    else:
+        start = jc.starting_model(cls, contact, data.v0, data.restitution)
+    print(f"Fitting {cls.__name__} to {data.v0.size} points from {data.source}: {described}")
+    for line in data.comments:
+        print(f"  data: {line}")
+    print(f"  start: {start}", file=sys.stderr)
+    print(f"  method {args.method}; the first fit in a process compiles (tens of seconds)", file=sys.stderr)
+    t = time.perf_counter()
+    cal = jc.calibrate(
+        start,
+        contact,
+        data.v0,
+        data.restitution,
+        sigma=data.sigma,
+        method=args.method,
+        steps=args.steps,
+        tol=args.tol,
+        progress=_progress,
+    )
+    cal = jax_to_numpy(cal)
+    print(f"  done in {time.perf_counter() - t:.1f} s", file=sys.stderr)
+    print(cal.summary())
+    if args.json:
+        out = {
+            "model": cls.__name__,
+            "method": args.method,
+            "data": data.source,
+            "data_comments": list(data.comments),
+            "contact": {
+                "description": described,
+                "mass_kg": float(contact.mass),
+                "radius_m": float(contact.radius),
+                "modulus_pa": float(contact.modulus),
+            },
+            "parameters": {k: {"value": v, "standard_error": e} for k, (v, e) in cal.parameters().items()},
+            "free_parameters": list(cal.names),
+            "params": np.asarray(cal.params).tolist(),
+            "covariance": np.asarray(cal.covariance).tolist(),
+            "loss": float(cal.loss),
+            "rms_restitution": float(cal.rms),
+            "converged": bool(cal.converged),
+            "reason": cal.reason,
+            "identifiable": bool(cal.identifiable),
+            "iterations": int(cal.num_steps),
+            "loss_history": [float(x) for x in np.asarray(cal.loss_history) if np.isfinite(x)],
+            "v0_m_s": data.v0.tolist(),
+            "restitution": data.restitution.tolist(),
+            "sigma": None if data.sigma is None else data.sigma.tolist(),
+            "fitted_restitution": np.asarray(cal.fitted_restitution).tolist(),
+            "residuals": np.asarray(cal.residuals).tolist(),
+        }
+        write_atomic(pathlib.Path(args.json), lambda f: json.dump(out, f, indent=2, allow_nan=False))
+        print(f"wrote {args.json}")
+    if args.plot:
+        note = f"data: {pathlib.Path(data.source).name}" + (f". {data.comments[0]}" if data.comments else "")
+        calibration_plot(
+            cal, args.plot, title=f"{cls.__name__} fitted to restitution: {described}", note=note
+        )
+        print(f"wrote {args.plot}")
+    return 0 if bool(cal.converged) else 1
+
+
+def jax_to_numpy(tree):
+    """Device arrays to host numpy arrays (cheap printing and JSON)."""
+    import jax
+    import numpy as np
+
+    return jax.tree.map(lambda x: np.asarray(x) if isinstance(x, jax.Array) else x, tree)
+
+
+def _generate(args) -> int:
+    """Write restitution 'data' generated from the non-Newtonian dashpot model, labelled as such."""
+    import jax.numpy as jnp
+    import numpy as np
+
+    import jaxcontact as jc
+
+    from ._restitution_data import write_restitution
+
+    contact, described = _contact(args)
+    if args.mu is None or args.n is None:
+        if (
+            args.pair
+            or args.wall != "SS"
+            or not args.sphere
+            or any(x is not None for x in (args.radius, args.density, args.youngs, args.poisson))
+        ):
+            raise ValueError(
+                "give --mu and --n: Table 3 holds parameters only for Table 1 spheres on the SS plate"
+            )
+        table = jc.particle_wall_parameters()[args.sphere]
+        mu, n, source = table.mu, table.n, "Table 3 of Alizadeh et al. 2013"
+    else:
+        mu, n, source = args.mu, args.n, "parameters given on the command line"
+    if args.sigma is not None and not (np.isfinite(args.sigma) and args.sigma > 0):
+        raise ValueError(f"--sigma must be > 0, got {args.sigma!r}")
+    v0 = _velocities(args.v)
+    e = np.asarray(jc.collide(jc.NonNewtonianDashpot(mu, n), contact, jnp.asarray(v0)).restitution)
+    comments = [
+        f"GENERATED, NOT MEASURED: restitution of NonNewtonianDashpot(mu={mu:g}, n={n:g}), {source}",
+        f"contact: {described}",
+    ]
+    sigma = None
+    if args.sigma is not None:
+        rng = np.random.default_rng(args.seed)
+        e = np.clip(e + args.sigma * rng.standard_normal(e.shape), 0.0, 1.0)
+        sigma = np.full_like(e, args.sigma)
+        comments.append(f"Gaussian noise of standard deviation {args.sigma:g} added (numpy seed {args.seed})")
+    comments.append("command: jaxcontact " + " ".join(sys.argv[1:]) if sys.argv[1:] else "")
+    write_atomic(
+        pathlib.Path(args.out), lambda f: write_restitution(f, v0, e, sigma, [c for c in comments if c])
+    )
+    print(f"wrote {args.out}: {v0.size} points generated from {source}")
+    return 0
+
+
+def _add_contact_arguments(p):
+    g = p.add_argument_group("contact (SI units)")
+    g.add_argument(
+        "--sphere", help="the sphere: a Table 1 abbreviation (e.g. LCS), or omit and give all overrides"
+    )
+    g.add_argument("--wall", default="SS", help="the plate: a Table 1 abbreviation (default: SS)")
+    g.add_argument("--pair", nargs=2, metavar=("A", "B"), help="two Table 1 spheres colliding instead")
+    g.add_argument("--radius", type=float, help="sphere radius, m (overrides Table 1)")
+    g.add_argument("--density", type=float, help="sphere density, kg/m^3")
+    g.add_argument("--youngs", type=float, help="sphere Young's modulus, Pa")
+    g.add_argument("--poisson", type=float, help="sphere Poisson ratio")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="jaxcontact",
@@ -108,6 +335,50 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", default="out", help="output folder (default: out)")
     demo.add_argument("--points", type=int, default=200, help="velocities per curve (default: 200)")
     demo.set_defaults(func=_demo)
+
+    fit = sub.add_parser(
+        "fit",
+        help="fit a contact model's damping to restitution data (CSV: v0,restitution[,sigma])",
+        description="Calibrate a contact model to measured restitution by differentiating the paper's "
+        "terminal-velocity misfit through the solver. Prints the fitted parameters with standard errors "
+        "and the RMS misfit; optionally writes JSON and a plot. Exit status 0 if the fit converged, 1 if "
+        "it did not, 2 for bad input.",
+    )
+    fit.add_argument(
+        "data", help="CSV file with header v0,restitution[,sigma] (v0 in m/s); # lines are comments"
+    )
+    _add_contact_arguments(fit)
+    fit.add_argument("--model", choices=list(_MODELS), default="nonnewtonian", help="default: nonnewtonian")
+    fit.add_argument(
+        "--method",
+        choices=["lm", "optax"],
+        default="lm",
+        help="lm: Levenberg-Marquardt (default here: compiles about 3x faster); optax: L-BFGS",
+    )
+    fit.add_argument("--mu0", type=float, help="starting mu, N m^-1 (m/s)^-n (default: from the data)")
+    fit.add_argument("--n0", type=float, help="starting n (default: 1)")
+    fit.add_argument("--damping0", type=float, help="starting damping for the other models, SI")
+    fit.add_argument("--steps", type=int, default=None, help="iteration budget (default: 100 lm, 200 optax)")
+    fit.add_argument("--tol", type=float, default=1e-8, help="tolerance on the parameters (default 1e-8)")
+    fit.add_argument("--json", help="write the result as JSON here")
+    fit.add_argument("--plot", help="write a PNG of data, fitted curve and residuals here")
+    fit.set_defaults(func=_fit)
+
+    gen = sub.add_parser(
+        "generate",
+        help="write restitution data GENERATED from the model (e.g. from Table 3), labelled as such",
+        description="Compute restitution with the non-Newtonian dashpot model at given velocities, "
+        "optionally add Gaussian noise, and write a CSV that jaxcontact fit reads. The file says in its "
+        "comments that it is generated, not measured.",
+    )
+    _add_contact_arguments(gen)
+    gen.add_argument("--mu", type=float, help="mu, N m^-1 (m/s)^-n (default: Table 3 for --sphere on SS)")
+    gen.add_argument("--n", type=float, help="n (default: Table 3)")
+    gen.add_argument("--v", default="0.8:2.6:12", help="velocities, start:stop:count or v1,v2,... m/s")
+    gen.add_argument("--sigma", type=float, help="standard deviation of Gaussian noise added to e")
+    gen.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    gen.add_argument("--out", required=True, help="CSV file to write")
+    gen.set_defaults(func=_generate)
     return parser
 
 

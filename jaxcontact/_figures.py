@@ -1,8 +1,12 @@
 """Figures: matplotlib plots of jaxcontact results (written to files, no display needed)."""
 
+import os
 import pathlib
+import tempfile
+import textwrap
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -47,8 +51,70 @@ def restitution_curves(
     if note:
         fig.text(0.5, 0.005, note, ha="center", va="bottom", fontsize=7, color="0.3")
     fig.tight_layout(rect=(0, 0.04, 1, 1))
+    _save(fig, path, svg=True)
+    return path
+
+
+def _save(fig, path: pathlib.Path, svg: bool = False) -> None:
+    """Save through temporary siblings and renames, so that no half-written figure is left."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    fig.savefig(path.with_suffix(".svg"))
-    plt.close(fig)
+    targets = [path] + ([path.with_suffix(".svg")] if svg else [])
+    try:
+        for target in targets:
+            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=target.suffix)
+            os.close(fd)
+            try:
+                fig.savefig(tmp, dpi=120)
+                os.replace(tmp, target)
+            except BaseException:
+                pathlib.Path(tmp).unlink(missing_ok=True)
+                raise
+    finally:
+        plt.close(fig)
+
+
+def calibration_plot(calibration, path, *, title: str, note: str = "") -> pathlib.Path:
+    """The data with error bars, the fitted restitution curve, and the residuals below.
+
+    **Arguments:**
+
+    - `calibration`: a single [`Calibration`][].
+    - `path`: the PNG to write.
+    - `title`: the figure title; `note`: a line of provenance printed under the axes.
+
+    **Returns:**
+
+    The PNG's path.
+    """
+    path = pathlib.Path(path)
+    mask = np.asarray(calibration.mask)
+    v0 = np.asarray(calibration.v0)[mask]
+    e = np.asarray(calibration.restitution)[mask]
+    fitted = np.asarray(calibration.fitted_restitution)[mask]
+    sigma = np.asarray(calibration.sigma)[mask]
+    errors = None if np.all(np.isnan(sigma)) else sigma
+    span = v0.max() - v0.min()
+    grid = np.linspace(max(v0.min() - 0.1 * span, 0.05 * v0.min()), v0.max() + 0.1 * span, 120)
+    curve = np.asarray(calibration.predict(grid))
+    fig, (top, bottom) = plt.subplots(
+        2, 1, figsize=(7, 6), sharex=True, gridspec_kw=dict(height_ratios=(3, 1.2))
+    )
+    top.errorbar(v0, e, yerr=errors, fmt="o", ms=4, capsize=2, color="k", label="data")
+    label = ", ".join(f"{k} = {v:.4g} ± {s:.2g}" for k, (v, s) in calibration.parameters().items())
+    top.plot(grid, curve, color="C0", label=f"{type(calibration.model).__name__}: {label}")
+    top.set_ylabel("coefficient of restitution $e$ (-)")
+    top.grid(alpha=0.3)
+    top.legend(fontsize=8)
+    top.set_title(title, fontsize=10)
+    bottom.errorbar(v0, e - fitted, yerr=errors, fmt="o", ms=4, capsize=2, color="k")
+    bottom.axhline(0.0, color="C0")
+    bottom.set_xlabel("impact velocity $v_0$ (m/s)")
+    bottom.set_ylabel("data - fit (-)")
+    bottom.grid(alpha=0.3)
+    status = "converged" if bool(calibration.converged) else f"NOT converged: {calibration.reason}"
+    bottom.set_title(f"RMS misfit {float(calibration.rms):.3g}; {status}", fontsize=8)
+    if note:
+        fig.text(0.5, 0.005, textwrap.fill(note, 120), ha="center", va="bottom", fontsize=6, color="0.3")
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    _save(fig, path)
     return path

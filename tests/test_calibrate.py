@@ -1,0 +1,238 @@
+"""Calibration: recovery of the Table 3 parameters from data generated from Table 3, honest
+uncertainties (coverage), gradients of the loss against central differences of tight solves, and
+the Calibration record against independent computations."""
+
+import diffrax
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from helpers import TIGHT
+import jaxcontact as jc
+from jaxcontact import _calibrate
+from jaxcontact._collide import SolverOptions
+
+V0 = np.linspace(0.8, 2.6, 12)  # the paper's particle/wall range, 12 points
+
+
+@pytest.fixture(scope="module")
+def table3(materials):
+    """For every Table 1 sphere on the SS plate: contact, Table 3 model, and restitution generated
+    from Table 3 at V0 (noise-free; these are not measurements)."""
+    params = jc.particle_wall_parameters()
+    out = {}
+    for abbr, sphere in materials.items():
+        contact = jc.Contact.sphere_wall(sphere, materials["SS"])
+        model = params[abbr].model()
+        out[abbr] = (contact, model, np.asarray(jc.collide(model, contact, V0, **TIGHT).restitution))
+    return out
+
+
+@pytest.mark.parametrize("method", ["lm", "optax"])
+def test_recovers_table3_from_noise_free_generated_data(table3, method):
+    abbrs = list(table3)
+    # Datasets of different lengths (padded and masked inside): drop 0-2 high-velocity points.
+    lengths = [12 - (i % 3) for i in range(len(abbrs))]
+    cal = jc.calibrate_batch(
+        jc.NonNewtonianDashpot(1e4, 1.0),
+        [table3[a][0] for a in abbrs],
+        [V0[:k] for k in lengths],
+        [table3[a][2][:k] for a in abbrs for k in [lengths[abbrs.index(a)]]],
+        method=method,
+    )
+    assert len(cal) == len(abbrs)
+    for i, abbr in enumerate(abbrs):
+        fit = cal[i]
+        true = table3[abbr][1]
+        assert bool(fit.converged), (abbr, fit.reason)
+        mu, n = fit.parameters()["mu"][0], fit.parameters()["n"][0]
+        assert abs(mu / true.mu - 1) < 1e-4, (abbr, mu, true.mu)
+        assert abs(n / true.n - 1) < 1e-4, (abbr, n, true.n)
+        k = lengths[i]
+        assert np.asarray(fit.mask).sum() == k
+        assert np.all(np.asarray(fit.residuals)[k:] == 0)
+        assert float(fit.rms) < 1e-6
+        assert isinstance(fit.model, jc.NonNewtonianDashpot)
+
+
+def test_standard_errors_are_honest_coverage(table3):
+    """200 seeded repetitions of Gaussian noise σ = 0.005 on the SS curve: the truth lies within 3
+    reported standard errors in at least 95% of fits, and the z-scores have spread about 1."""
+    contact, true, e = table3["SS"]
+    rng = np.random.default_rng(20131)
+    reps = 200
+    noisy = [np.clip(e + 0.005 * rng.standard_normal(e.shape), 0, 1) for _ in range(reps)]
+    # Half of the datasets lose their last two points (padded and masked inside the batch).
+    keep = [12 if i % 2 else 10 for i in range(reps)]
+    cal = jc.calibrate_batch(
+        true,
+        contact,
+        [V0[:k] for k in keep],
+        [x[:k] for x, k in zip(noisy, keep, strict=True)],
+        sigma=[np.full(k, 0.005) for k in keep],
+        method="lm",
+    )
+    # A few noisy fits may crawl (Levenberg-Marquardt taking tiny steps) and exhaust the budget;
+    # they must say so, and stay near their optimum.
+    converged = np.asarray(cal.converged)
+    assert converged.mean() >= 0.98, sorted(set(cal.reason))
+    assert np.all(np.asarray(cal.status)[~converged] == 1)
+    truth = np.array([np.log(true.mu), true.n])
+    z = (np.asarray(cal.params) - truth) / np.asarray(cal.standard_errors)
+    inside = np.all(np.abs(z) <= 3, axis=1)
+    assert inside.mean() >= 0.95, inside.mean()
+    assert np.all((0.75 < z.std(axis=0)) & (z.std(axis=0) < 1.3)), z.std(axis=0)
+
+
+def _tight_loss(contact, v0, e, theta):
+    model = jc.NonNewtonianDashpot(np.exp(theta[0]), theta[1])
+    e_model = np.asarray(jc.collide(model, contact, v0, **TIGHT).restitution)
+    return float(np.sum((v0 * (e - e_model)) ** 2))
+
+
+@pytest.mark.parametrize("gradients", ["forward", "reverse"])
+def test_loss_gradient_matches_central_differences(table3, gradients):
+    """The gradient the optimisers see (through the solve and its event times, by the custom JVP
+    and per-point Jacobians), at tight tolerances, against central differences of rtol-1e-12 solves.
+    (At the default rtol 1e-8 the two differ by about 3e-5 relative: discretise-then-differentiate.)"""
+    contact, _, e = table3["SS"]
+    theta = jnp.array([np.log(1.1e5), 1.3])
+    start = jc.NonNewtonianDashpot(np.exp(theta[0]), theta[1])
+    _, family = _calibrate._encode(start, contact, jnp.float64)
+    data = _calibrate._Data(jnp.asarray(V0), jnp.asarray(e), jnp.ones(12), jnp.ones(12, bool))
+    adjoint = diffrax.ForwardMode() if gradients == "forward" else diffrax.RecursiveCheckpointAdjoint()
+    config = _calibrate._Config(
+        method="optax",
+        gradients=gradients,
+        optimizer=None,
+        buffer=1,
+        weighted=False,
+        progress=None,
+        options=SolverOptions(adjoint=adjoint, **TIGHT),
+        steps=jnp.asarray(1),
+        tol=jnp.asarray(1e-8),
+    )
+    fn = _calibrate._residual_fn(family, jax.tree.map(jnp.asarray, contact), data, config)
+    grad = np.asarray(jax.jit(jax.grad(lambda t: jnp.sum(fn(t)[0] ** 2)))(theta))
+    h = 1e-5
+    fd = np.array(
+        [
+            (_tight_loss(contact, V0, e, theta + h * d) - _tight_loss(contact, V0, e, theta - h * d))
+            / (2 * h)
+            for d in np.eye(2)
+        ]
+    )
+    np.testing.assert_allclose(grad, fd, rtol=1e-5, atol=1e-7 * np.abs(fd).max())
+
+
+@pytest.fixture(scope="module")
+def noisy_ss(table3):
+    contact, true, e = table3["SS"]
+    rng = np.random.default_rng(7)
+    return contact, true, np.clip(e + 0.005 * rng.standard_normal(e.shape), 0, 1)
+
+
+def test_unweighted_fit_record(noisy_ss):
+    """Without σ: the covariance is s²·(JᵀJ)⁻¹ with s² = loss/(N - 2), checked against a Jacobian
+    of central differences of tight solves; the record's fields agree with each other."""
+    contact, true, e = noisy_ss
+    cal = jc.calibrate(jc.NonNewtonianDashpot(3e4, 1.0), contact, V0, e, method="lm")
+    assert bool(cal.converged), cal.reason
+    assert bool(cal.identifiable)
+    theta = np.asarray(cal.params)
+
+    def residuals(t):
+        model = jc.NonNewtonianDashpot(np.exp(t[0]), t[1])
+        return V0 * (e - np.asarray(jc.collide(model, contact, V0, **TIGHT).restitution))
+
+    h = 1e-6
+    J = np.stack([(residuals(theta + h * d) - residuals(theta - h * d)) / (2 * h) for d in np.eye(2)], axis=1)
+    r = residuals(theta)
+    # The default solve's restitution is accurate to about 1e-6 (README, "Accuracy").
+    np.testing.assert_allclose(np.asarray(cal.residuals), r, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(float(cal.loss), np.sum(r**2), rtol=1e-3)
+    expected = np.sum(r**2) / (12 - 2) * np.linalg.inv(J.T @ J)
+    np.testing.assert_allclose(np.asarray(cal.covariance), expected, rtol=2e-3)
+    # The independent (tight) Gauss-Newton step from the fitted θ is a tiny fraction of the errors.
+    step = np.linalg.lstsq(J, r, rcond=None)[0]
+    assert np.all(np.abs(step) <= 1e-2 * np.sqrt(np.diag(expected))), step
+    history = np.asarray(cal.loss_history)[: int(cal.num_steps)]
+    assert np.all(np.isfinite(history)) and np.all(np.diff(history) <= 1e-15 * history[0])
+    assert np.all(np.isnan(np.asarray(cal.loss_history)[int(cal.num_steps) :]))
+    np.testing.assert_allclose(np.asarray(cal.predict(V0)), np.asarray(cal.fitted_restitution), atol=1e-9)
+    mu, mu_err = cal.parameters()["mu"]
+    assert mu == pytest.approx(np.exp(theta[0])) and mu_err == pytest.approx(
+        mu * np.sqrt(expected[0, 0]), 1e-3
+    )
+    assert "converged" in cal.summary()
+    # Noise σ = 0.005 in e: the recovered parameters are within 4 of their standard errors.
+    assert np.all(np.abs(theta - [np.log(true.mu), true.n]) <= 4 * np.asarray(cal.standard_errors))
+
+
+def test_budget_exhausted_is_reported_not_converged(noisy_ss):
+    contact, _, e = noisy_ss
+    cal = jc.calibrate(jc.NonNewtonianDashpot(3e4, 1.0), contact, V0, e, method="lm", steps=2)
+    assert not bool(cal.converged)
+    assert int(cal.status) == 1 and "budget" in cal.reason
+    assert "NOT converged" in cal.summary()
+
+
+def test_compare_models_tsuji_cannot_follow_velocity_dependence(table3):
+    contact, _, e = table3["SS"]
+    comparison = jc.compare_models(contact, V0, e)
+    assert set(comparison.fits) == {"NonNewtonianDashpot", "KuwabaraKono", "Tsuji", "LeeHerrmann"}
+    assert comparison.best() == "NonNewtonianDashpot"
+    rms = {k: float(c.rms) for k, c in comparison.fits.items()}
+    assert rms["NonNewtonianDashpot"] < 1e-6
+    # Tsuji's restitution does not depend on v0; the data fall from 0.91 to 0.75 over the range.
+    tsuji = np.asarray(comparison.fits["Tsuji"].fitted_restitution)
+    assert np.ptp(tsuji) < 1e-3 * np.ptp(e)
+    assert rms["Tsuji"] > 0.25 * np.std(e)
+    assert all(bool(c.converged) for c in comparison.fits.values()), comparison.table()
+    assert "Tsuji" in comparison.table()
+
+
+def test_starting_model_is_exact_for_tsuji(materials):
+    contact = jc.Contact.sphere_wall(materials["GB"], materials["SS"])
+    start = jc.starting_model(jc.Tsuji, contact, [1.0, 2.0], [0.8, 0.8])
+    assert float(start.damping) == pytest.approx(
+        float(jc.Tsuji.from_restitution(0.8, contact).damping), 1e-12
+    )
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(v0=[1.0, -1.0]), "`v0` must be finite and > 0; element 1"),
+        (dict(restitution=[0.9, 1.2]), "`restitution` must be in [0, 1]; element 1"),
+        (dict(restitution=[0.9]), "matching shapes"),
+        (dict(sigma=[0.01, 0.0]), "`sigma` must be finite and > 0"),
+        (dict(v0=[]), "non-empty 1-D"),
+        (dict(method="newton"), "`method` must be 'optax' or 'lm'"),
+        (dict(gradients="sideways"), "`gradients`"),
+        (dict(steps=0), "`steps` must be a positive integer"),
+        (dict(tol=-1.0), "`tol`"),
+        (dict(model=jc.Hertz()), "has no damping parameters"),
+        (dict(adjoint=diffrax.ForwardMode()), "`adjoint` is chosen"),
+        (dict(method="lm", optimizer=object()), "`optimizer` applies to method='optax'"),
+    ],
+)
+def test_bad_input_raises_before_compiling(materials, kwargs, message):
+    contact = jc.Contact.sphere_wall(materials["SS"], materials["SS"])
+    args = dict(
+        model=jc.NonNewtonianDashpot(1e5, 1.5), contact=contact, v0=[1.0, 2.0], restitution=[0.9, 0.8]
+    )
+    args.update(kwargs)
+    model, contact, v0, e = (args.pop(k) for k in ("model", "contact", "v0", "restitution"))
+    with pytest.raises(ValueError, match=None) as info:
+        jc.calibrate(model, contact, v0, e, **args)
+    assert message in str(info.value)
+
+
+def test_batch_rejects_mixed_model_classes(materials):
+    contact = jc.Contact.sphere_wall(materials["SS"], materials["SS"])
+    with pytest.raises(ValueError, match="one class"):
+        jc.calibrate_batch(
+            [jc.KuwabaraKono(1.0), jc.Tsuji(1.0)], contact, [[1.0], [1.0]], [[0.9], [0.9]], method="lm"
+        )
