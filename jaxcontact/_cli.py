@@ -149,11 +149,8 @@ def _contact(args):
         )
         name = args.sphere
     else:
-        missing = [
-            f"--{k}"
-            for k, flag in zip(overrides, ("radius", "density", "youngs", "poisson"), strict=True)
-            if overrides[k] is None
-        ]
+        flags = dict(radius="radius", density="density", youngs_modulus="youngs", poisson_ratio="poisson")
+        missing = [f"--{flags[k]}" for k, v in overrides.items() if v is None]
         if missing:
             raise ValueError(
                 "give --sphere ABBR (a Table 1 sphere), or all of --radius --density --youngs --poisson; "
