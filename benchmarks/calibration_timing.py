@@ -18,6 +18,12 @@ import numpy as np  # noqa: E402
 import jaxcontact as jc  # noqa: E402
 
 
+def _report_failure(what, exc):
+    # Known bug (issue 6): a trial point can make the event-time JVP non-finite, and lineax then
+    # raises from inside jit. Print it rather than hide it.
+    print(f"{what}: FAILED with {type(exc).__name__}: {str(exc).splitlines()[0]}")
+
+
 def main():
     mats = jc.materials()
     params = jc.particle_wall_parameters()
@@ -30,6 +36,20 @@ def main():
     start = jc.NonNewtonianDashpot(1e4, 1.0)
     print(f"machine: {platform.processor() or platform.machine()}, {jax.devices()[0].platform}, float64")
     for method in ("lm", "optax"):
+        try:
+            _single(method, start, contacts, v0, noisy, sigma)
+        except Exception as exc:  # noqa: BLE001
+            _report_failure(f"{method} one 12-point fit", exc)
+    abbrs = list(mats)
+    for method in ("lm", "optax"):
+        try:
+            _batch(method, start, contacts, abbrs, v0, noisy, sigma)
+        except Exception as exc:  # noqa: BLE001
+            _report_failure(f"{method} 11-material batch", exc)
+
+
+def _single(method, start, contacts, v0, noisy, sigma):
+    if True:
         t = time.perf_counter()
         cal = jc.calibrate(start, contacts["SS"], v0, noisy("SS"), sigma=sigma, method=method)
         jax.block_until_ready(cal.params)
@@ -47,8 +67,10 @@ def main():
             f"then median {fit * 1e3:.0f} ms over 5 fits ({statistics.median(iters)} iterations), "
             f"converged {bool(cal.converged)}"
         )
-    abbrs = list(mats)
-    for method in ("lm", "optax"):
+
+
+def _batch(method, start, contacts, abbrs, v0, noisy, sigma):
+    if True:
         args = ([contacts[a] for a in abbrs], [v0] * len(abbrs))
         t = time.perf_counter()
         cal = jc.calibrate_batch(start, *args, [noisy(a) for a in abbrs], sigma=[sigma] * 11, method=method)
