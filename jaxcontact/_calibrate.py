@@ -28,7 +28,7 @@ import numpy as np
 import optax
 import optimistix as optx
 
-from ._collide import _collide_one, collide, SolverOptions
+from ._collide import _cast, _collide_one, collide, SolverOptions
 from ._contact import Contact
 from ._models import (
     _AbstractHertzDashpot,
@@ -45,7 +45,6 @@ _STATUS = (
     "converged",
     "the step budget ran out before the tolerance was met",
     "the loss or the parameters became non-finite",
-    "the optimiser stopped away from a stationary point (the Gauss-Newton step there exceeds the tolerance)",
     "a simulated collision did not separate at the fitted parameters",
 )
 
@@ -113,6 +112,14 @@ class _Data(eqx.Module):
     weight: Array
     mask: Array
 
+    def residuals(self, e):
+        """r_i = w_i·v0_i·(e_i - e_model,i) for the model's restitution `e`."""
+        return self.weight * self.v0 * (self.restitution - e)
+
+    def residual_jacobian(self, jacobian):
+        """∂r/∂θ from ∂e_model/∂θ."""
+        return -(self.weight * self.v0)[:, None] * jacobian
+
 
 class _Config(eqx.Module):
     method: str = eqx.field(static=True)
@@ -170,8 +177,7 @@ def _residual_fn(family, contact, data, config):
 
     def fn(theta, args=None):
         e, separated = restitution(theta, data.v0)
-        r = data.weight * data.v0 * (data.restitution - e)
-        return r, (e, separated)
+        return data.residuals(e), (e, separated)
 
     return fn
 
@@ -197,14 +203,14 @@ def _statistics(r, jacobian, data, config):
     return step, covariance, identifiable
 
 
-def _converged(r, jacobian, theta, data, config, factor=1.0):
+def _converged(r, jacobian, theta, data, config):
     """Whether the Gauss-Newton step at θ is below tol·(1 + max|θ|), or below 1e-3 of each
     parameter's standard error (a step the data cannot tell from zero: with noisy data the solve's
     own error, about 1e-8 relative, sets a floor under the step)."""
     step, covariance, identifiable = _statistics(r, jacobian, data, config)
-    tolerance = factor * config.tol * (1.0 + jnp.max(jnp.abs(theta)))
+    tolerance = config.tol * (1.0 + jnp.max(jnp.abs(theta)))
     errors = jnp.sqrt(jnp.diagonal(covariance))
-    negligible = identifiable & jnp.all(jnp.abs(step) <= 1e-3 * factor * errors)
+    negligible = identifiable & jnp.all(jnp.abs(step) <= 1e-3 * errors)
     return (jnp.max(jnp.abs(step)) <= tolerance) | negligible
 
 
@@ -216,7 +222,6 @@ def _fit_optax(theta0, family, contact, data, config):
     residuals = _residual_fn(family, contact, data, config)
     objective = lambda theta: jnp.sum(residuals(theta)[0] ** 2)  # noqa: E731
     optimizer = config.optimizer
-    scale = data.weight * data.v0
 
     def cond(carry):
         return ~carry[3]
@@ -224,8 +229,7 @@ def _fit_optax(theta0, family, contact, data, config):
     def body(carry):
         theta, state, k, _, converged, history, _ = carry
         e, jacobian, separated = _simulate_with_jacobian(theta, family, contact, data.v0, config)
-        r = scale * (data.restitution - e)
-        jacobian = -scale[:, None] * jacobian
+        r, jacobian = data.residuals(e), data.residual_jacobian(jacobian)
         value = jnp.sum(r**2)
         grad = 2.0 * jacobian.T @ r
         converged = _converged(r, jacobian, theta, data, config)
@@ -258,7 +262,7 @@ def _fit_lm(theta0, family, contact, data, config):
         return ~carry[3]
 
     def body(carry):
-        theta, dynamic, k, _, history, _ = carry
+        theta, dynamic, k, _, history, _, _ = carry
         state = eqx.combine(static, dynamic)
         theta, state, _ = solver.step(fn, theta, None, options, state, tags)
         _, result = solver.terminate(fn, theta, None, options, state, tags)
@@ -272,29 +276,30 @@ def _fit_lm(theta0, family, contact, data, config):
         converged = _converged(r, jacobian, theta, data, config)
         failed = (result != optx.RESULTS.successful) | ~jnp.all(jnp.isfinite(theta))
         stop = converged | failed | (k + 1 >= config.steps)
-        return theta, eqx.filter(state, eqx.is_array), k + 1, stop, history, converged & ~failed
+        dynamic = eqx.filter(state, eqx.is_array)
+        return theta, dynamic, k + 1, stop, history, converged & ~failed, (r, jacobian)
 
     history = jnp.full((config.buffer,), jnp.nan, theta0.dtype)
-    carry = (theta0, dynamic0, jnp.array(0), jnp.array(False), history, jnp.array(False))
-    theta, dynamic, k, _, history, converged = jax.lax.while_loop(cond, body, carry)
-    # The solver's state holds the residuals, Jacobian and model output at the accepted `theta`.
-    state = eqx.combine(static, dynamic)
-    e, separated = state.aux
-    jacobian = state.f_info.jac.as_matrix()
-    return theta, k, converged, history, state.f_info.residual, jacobian, e, separated > 0.5
+    n, p = data.v0.shape[0], theta0.shape[0]
+    last = (jnp.zeros((n,), theta0.dtype), jnp.zeros((n, p), theta0.dtype))
+    carry = (theta0, dynamic0, jnp.array(0), jnp.array(False), history, jnp.array(False), last)
+    theta, dynamic, k, _, history, converged, (r, jacobian) = jax.lax.while_loop(cond, body, carry)
+    # The solver's state also holds the model's output at the accepted `theta`.
+    e, separated = eqx.combine(static, dynamic).aux
+    return theta, k, converged, history, r, jacobian, e, separated > 0.5
 
 
 def _fit_one(theta0, family, contact, data, config):
     fit = _fit_lm if config.method == "lm" else _fit_optax
-    theta, k, stopped, history, r, J, fitted, separated = fit(theta0, family, contact, data, config)
+    # The loops stop on `_converged` evaluated at the θ they return, with that θ's own r and J.
+    theta, k, converged, history, r, J, fitted, separated = fit(theta0, family, contact, data, config)
     diverged = ~jnp.all(jnp.isfinite(theta))
     theta = jnp.where(diverged, theta0, theta)
     loss = jnp.sum(r**2)
     _, covariance, identifiable = _statistics(r, J, data, config)
-    stationary = _converged(r, J, theta, data, config, factor=10.0)
     finite = jnp.isfinite(loss) & ~diverged
     separated = jnp.all(separated | ~data.mask)
-    status = jnp.select([~finite, ~stopped, identifiable & ~stationary, ~separated], [2, 1, 3, 4], 0)
+    status = jnp.select([~finite, ~converged, ~separated], [2, 1, 3], 0)
     return dict(
         theta=theta,
         covariance=covariance,
@@ -333,8 +338,8 @@ class Calibration(eqx.Module):
     - `v0`, `restitution`, `sigma`, `mask`: the data (m/s, dimensionless); `sigma` is NaN where
         none was given; `mask` is False at padding.
     - `fitted_restitution`: the model's restitution at each `v0`.
-    - `converged`: whether the optimiser met its tolerance within the budget, at a stationary point,
-        with every simulated collision separating. `status` is the code behind it and `reason`
+    - `converged`: whether the optimiser met its tolerance within the budget, with everything
+        finite and every simulated collision separating. `status` is the code behind it and `reason`
         says it in words.
     - `num_steps`: the optimiser's iterations; `loss_history`: the loss at each (NaN after the end).
     - `method`: `"optax"` or `"lm"`.
@@ -390,12 +395,15 @@ class Calibration(eqx.Module):
             raise TypeError("a single Calibration cannot be indexed")
         return jtu.tree_map(lambda x: x[i], self)
 
+    def _single(self):
+        if self.loss.ndim != 0:
+            raise TypeError("index a batched Calibration first, calibration[i]")
+
     def parameters(self) -> dict[str, tuple[float, float]]:
         """The fitted parameters in SI units with their standard errors, `{name: (value, error)}`:
         `mu` (N m⁻¹ (m/s)^-n) and `n`, or `damping` (N m^-β (m/s)^-γ) and, for a PowerLaw, `gamma`.
         The error of a log-parameter p = exp(θ) is the linearised p·se(θ)."""
-        if self.loss.ndim != 0:
-            raise TypeError("index a batched Calibration first, calibration[i]")
+        self._single()
         out = {}
         values, errors = np.asarray(self.params), np.asarray(self.standard_errors)
         for name, value, err in zip(self.names, values, errors, strict=True):
@@ -407,8 +415,7 @@ class Calibration(eqx.Module):
 
     def predict(self, v0: ArrayLike, **solver_options) -> Array:
         """The fitted model's restitution at impact velocities `v0` (m/s), any shape."""
-        if self.loss.ndim != 0:
-            raise TypeError("index a batched Calibration first, calibration[i]")
+        self._single()
         return collide(self.model, self.contact, v0, **solver_options).restitution
 
     def summary(self) -> str:
@@ -528,6 +535,8 @@ def calibrate_batch(
         if not isinstance(c, Contact):
             raise TypeError(f"each contact must be a jaxcontact.Contact, got {type(c).__name__}")
     names = _names(models[0])
+    if gradients not in ("forward", "reverse"):
+        raise ValueError(f"`gradients` must be 'forward' or 'reverse', got {gradients!r}")
     if steps is None:
         steps = 200 if method == "optax" else 100
     if not isinstance(steps, int) or steps < 1:
@@ -541,8 +550,9 @@ def calibrate_batch(
     dtype = jnp.result_type(float) if dtype is None else dtype
     length = max(v.size for v, _, _ in checked)
     pad = lambda a, fill: np.concatenate([a, np.full(length - a.size, fill)])  # noqa: E731
-    data = []
+    data, padded_sigma = [], []
     for v, e, s in checked:
+        padded_sigma.append(pad(np.full(v.size, np.nan) if s is None else s, np.nan))
         weight = np.ones_like(v) if s is None else 1.0 / (v * s)
         data.append(
             _Data(
@@ -552,8 +562,7 @@ def calibrate_batch(
                 mask=jnp.asarray(pad(np.ones(v.size, bool), False)),
             )
         )
-    cast = lambda x: jnp.asarray(x, dtype) if eqx.is_array_like(x) else x  # noqa: E731
-    contacts = [jtu.tree_map(cast, c) for c in contacts]
+    contacts = [_cast(c, dtype) for c in contacts]
     encoded = [_encode(m, c, dtype) for m, c in zip(models, contacts, strict=True)]
     stack = lambda *xs: jnp.stack(xs)  # noqa: E731
     theta0 = jnp.stack([t for t, _ in encoded])
@@ -562,8 +571,6 @@ def calibrate_batch(
     batch = jtu.tree_map(stack, *data)
     if method == "optax" and optimizer is None:
         optimizer = _default_optimizer()
-    if gradients not in ("forward", "reverse"):
-        raise ValueError(f"`gradients` must be 'forward' or 'reverse', got {gradients!r}")
     adjoint = diffrax.ForwardMode() if gradients == "forward" else diffrax.RecursiveCheckpointAdjoint()
     solver_options.setdefault("max_steps", 256)
     config = _Config(
@@ -579,10 +586,6 @@ def calibrate_batch(
     )
     out = _fit_batch(theta0, family, contact, batch, config)
     theta = out["theta"]
-    sig = np.full((count, length), np.nan)
-    if sigma is not None:
-        for i, (_, _, s) in enumerate(checked):
-            sig[i, : s.size] = s
     fitted_model = jtu.tree_map(stack, *[_decode(m, t) for m, t in zip(models, theta, strict=True)])
     return Calibration(
         model=fitted_model,
@@ -595,7 +598,7 @@ def calibrate_batch(
         residuals=out["residuals"],
         v0=batch.v0,
         restitution=batch.restitution,
-        sigma=jnp.asarray(sig, dtype),
+        sigma=jnp.asarray(np.stack(padded_sigma), dtype),
         mask=batch.mask,
         fitted_restitution=out["fitted"],
         status=out["status"],
@@ -633,20 +636,21 @@ def calibrate(
     - `restitution`: the measured restitution at each, in [0, 1].
     - `sigma`: its standard errors (dimensionless), or `None`. Given, residuals are weighted by
         1/σ and the covariance is absolute; otherwise it is scaled by the residual variance.
-    - `method`: `"optax"` (default): an optax optimiser on the loss, gradients by reverse mode
-        through the solve (`RecursiveCheckpointAdjoint`). `"lm"`: optimistix's Levenberg-Marquardt
-        on the residuals, Jacobians by forward mode (`ForwardMode`).
+    - `method`: `"optax"` (default): an optax optimiser on the loss Σr². `"lm"`: optimistix's
+        Levenberg-Marquardt on the residuals r.
     - `optimizer`: an optax `GradientTransformation` for `method="optax"`; default `optax.lbfgs()`
         (with its zoom line search: no learning rate to tune, and superlinear convergence on these
-        smooth, few-parameter problems). The loss it sees is normalised by its starting value.
-        Pass the same instance again to reuse the compilation.
+        smooth, few-parameter problems). Pass the same instance again to reuse the compilation.
     - `steps`: the iteration budget (default 200 for optax, 100 for lm).
-    - `tol`: the tolerance on the parameters (log μ, n, ...): the fit stops when a step changes
-        them by less than `tol·(1 + max|θ|)`, and is declared converged only if the Gauss-Newton
-        step at the result is below ten times that as well.
+    - `tol`: the tolerance on the parameters (log μ, n, ...): the fit stops, converged, when the
+        Gauss-Newton step at the current point is below `tol·(1 + max|θ|)` or below 1e-3 of each
+        parameter's standard error.
+    - `gradients`: how each point's restitution is differentiated through the solve and its event
+        times: `"forward"` (default; `diffrax.ForwardMode`, one tangent per free parameter) or
+        `"reverse"` (`RecursiveCheckpointAdjoint`; compiles about 2x slower).
     - `progress`: a function `(iteration, loss)` called from inside the compiled loop at every
         iteration (through `jax.debug.callback`), or `None`.
-    - `**solver_options`: fields of [`SolverOptions`][] except `adjoint` (which `method` picks);
+    - `**solver_options`: fields of [`SolverOptions`][] except `adjoint` (which `gradients` picks);
         `max_steps` defaults to 256 per phase here.
 
     **Returns:**

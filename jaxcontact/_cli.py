@@ -3,30 +3,17 @@
 import argparse
 import csv
 import json
-import os
 import pathlib
 import sys
-import tempfile
 import time
+
+from ._files import write_atomic
 
 
 def _enable_x64():
     import jax
 
     jax.config.update("jax_enable_x64", True)
-
-
-def write_atomic(path: pathlib.Path, write) -> None:
-    """Write a file through a temporary sibling and a rename, so no half-written file is left."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
-            write(f)
-        os.replace(tmp, path)
-    except BaseException:
-        pathlib.Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _demo(args) -> int:
@@ -119,26 +106,33 @@ def _velocities(text: str):
     return out
 
 
+# Material fields the command line can set, and their flags.
+_OVERRIDES = (
+    ("radius", "radius"),
+    ("density", "density"),
+    ("youngs_modulus", "youngs"),
+    ("poisson_ratio", "poisson"),
+)
+
+
+def _overrides(args) -> dict:
+    """The sphere properties given on the command line, by Material field (SI units)."""
+    return {field: getattr(args, flag) for field, flag in _OVERRIDES if getattr(args, flag) is not None}
+
+
 def _contact(args):
     """The Contact and a description of it, from --sphere/--wall/--pair and the overrides."""
     import jaxcontact as jc
 
-    overrides = {
-        "radius": args.radius,
-        "density": args.density,
-        "youngs_modulus": args.youngs,
-        "poisson_ratio": args.poisson,
-    }
-    given = {k: v for k, v in overrides.items() if v is not None}
+    given = _overrides(args)
     if args.pair:
         if args.sphere or given:
             raise ValueError(
                 "--pair takes two Table 1 spheres; it cannot be combined with --sphere or overrides"
             )
         a, b = (jc.material(x) for x in args.pair)
-        return jc.Contact.sphere_sphere(
-            a, b
-        ), f"{args.pair[0]} sphere on {args.pair[1]} sphere (Table 1 properties)"
+        described = f"{args.pair[0]} sphere on {args.pair[1]} sphere (Table 1 properties)"
+        return jc.Contact.sphere_sphere(a, b), described
     if args.sphere:
         sphere = jc.material(args.sphere)
         fields = dict(
@@ -149,8 +143,7 @@ def _contact(args):
         )
         name = args.sphere
     else:
-        flags = dict(radius="radius", density="density", youngs_modulus="youngs", poisson_ratio="poisson")
-        missing = [f"--{flags[k]}" for k, v in overrides.items() if v is None]
+        missing = [f"--{flag}" for field, flag in _OVERRIDES if field not in given]
         if missing:
             raise ValueError(
                 "give --sphere ABBR (a Table 1 sphere), or all of --radius --density --youngs --poisson; "
@@ -207,7 +200,7 @@ def _fit(args) -> int:
         tol=args.tol,
         progress=_progress,
     )
-    cal = jax_to_numpy(cal)
+    cal = _to_numpy(cal)
     print(f"  done in {time.perf_counter() - t:.1f} s", file=sys.stderr)
     print(cal.summary())
     if args.json:
@@ -250,7 +243,7 @@ def _fit(args) -> int:
     return 0 if bool(cal.converged) else 1
 
 
-def jax_to_numpy(tree):
+def _to_numpy(tree):
     """Device arrays to host numpy arrays (cheap printing and JSON)."""
     import jax
     import numpy as np

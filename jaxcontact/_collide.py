@@ -292,9 +292,13 @@ def _prepare(model, contact, v0):
     check_positive("v0", v0)
     v0 = jnp.asarray(v0)
     dtype = v0.dtype if jnp.issubdtype(v0.dtype, jnp.floating) else jnp.result_type(float)
-    cast = lambda x: jnp.asarray(x, dtype) if eqx.is_array_like(x) else x  # noqa: E731
-    model, contact = jtu.tree_map(cast, (model, contact))
+    model, contact = _cast((model, contact), dtype)
     return model, contact, v0.astype(dtype)
+
+
+def _cast(tree, dtype):
+    """Every array-like leaf of `tree` as a `dtype` array."""
+    return jtu.tree_map(lambda x: jnp.asarray(x, dtype) if eqx.is_array_like(x) else x, tree)
 
 
 def collide(model: AbstractForceModel, contact: Contact, v0: ArrayLike, **solver_options) -> Collision:

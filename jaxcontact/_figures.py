@@ -1,8 +1,6 @@
 """Figures: matplotlib plots of jaxcontact results (written to files, no display needed)."""
 
-import os
 import pathlib
-import tempfile
 import textwrap
 
 import matplotlib
@@ -10,6 +8,8 @@ import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from ._files import write_atomic  # noqa: E402
 
 METALS = ("SS", "LCS", "BR", "CS", "Ti", "Al")
 
@@ -56,19 +56,11 @@ def restitution_curves(
 
 
 def _save(fig, path: pathlib.Path, svg: bool = False) -> None:
-    """Save through temporary siblings and renames, so that no half-written figure is left."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    targets = [path] + ([path.with_suffix(".svg")] if svg else [])
+    """Save `fig` as `path` (and an SVG beside it), each written atomically, then close it."""
     try:
-        for target in targets:
-            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=target.suffix)
-            os.close(fd)
-            try:
-                fig.savefig(tmp, dpi=120)
-                os.replace(tmp, target)
-            except BaseException:
-                pathlib.Path(tmp).unlink(missing_ok=True)
-                raise
+        for target in [path] + ([path.with_suffix(".svg")] if svg else []):
+            fmt = target.suffix[1:]
+            write_atomic(target, lambda f, fmt=fmt: fig.savefig(f, format=fmt, dpi=120), binary=True)
     finally:
         plt.close(fig)
 
