@@ -1,7 +1,7 @@
 """Time `jc.calibrate` on a 12-point fit (SS on the SS plate, restitution generated from Table 3 with
 noise σ = 0.005: not measurements), per method: the first call (compile + fit), then the median of 5
-fits of fresh noise draws. Then all eleven Table 3 materials in one `jc.calibrate_batch` call.
-Prints its figures.
+fits of fresh noise draws, from `jc.starting_model`. Then all eleven Table 3 materials in one
+`jc.calibrate_batch` call, and last single fits from the far start mu = 1e4, n = 1. Prints its figures.
 
 Run: `.venv/bin/python benchmarks/calibration_timing.py`.
 """
@@ -33,7 +33,8 @@ def main():
     rng = np.random.default_rng(0)
     noisy = lambda a: np.clip(clean[a] + 0.005 * rng.standard_normal(12), 0, 1)  # noqa: E731
     sigma = np.full(12, 0.005)
-    start = jc.NonNewtonianDashpot(1e4, 1.0)
+    # The data-driven start that `jaxcontact fit` uses; the far start (1e4, 1) is tried at the end.
+    start = jc.starting_model(jc.NonNewtonianDashpot, contacts["SS"], v0, clean["SS"])
     print(f"machine: {platform.processor() or platform.machine()}, {jax.devices()[0].platform}, float64")
     for method in ("lm", "optax"):
         try:
@@ -46,6 +47,13 @@ def main():
             _batch(method, start, contacts, abbrs, v0, noisy, sigma)
         except Exception as exc:  # noqa: BLE001
             _report_failure(f"{method} 11-material batch", exc)
+    far = jc.NonNewtonianDashpot(1e4, 1.0)
+    for method in ("lm", "optax"):
+        try:
+            cal = jc.calibrate(far, contacts["SS"], v0, noisy("SS"), sigma=sigma, method=method)
+            print(f"{method:5s} from mu = 1e4, n = 1: converged {bool(cal.converged)}")
+        except Exception as exc:  # noqa: BLE001
+            _report_failure(f"{method} from mu = 1e4, n = 1", exc)
 
 
 def _single(method, start, contacts, v0, noisy, sigma):

@@ -46,6 +46,8 @@ _STATUS = (
     "the step budget ran out before the tolerance was met",
     "the loss or the parameters became non-finite",
     "a simulated collision did not separate at the fitted parameters",
+    "the power-law index left its valid range (0 < n ≤ 5 for NonNewtonianDashpot, γ > 0 for PowerLaw); "
+    "the starting model is returned",
 )
 
 
@@ -72,6 +74,11 @@ class _Family(eqx.Module):
     gamma: Array
     stiffness: Array
     offset: Array
+    gamma_max: Array  # the largest valid γ = θ₁ (5 for the non-Newtonian dashpot's n)
+
+    def valid(self, theta):
+        """Whether θ is inside the model's domain (γ in (0, gamma_max] when γ is free)."""
+        return (theta[1] > 0) & (theta[1] <= self.gamma_max) if theta.shape[0] == 2 else jnp.array(True)
 
     def model(self, theta):
         gamma = theta[1] if theta.shape[0] == 2 else self.gamma
@@ -83,11 +90,12 @@ def _encode(model: AbstractForceModel, contact: Contact, dtype):
     names = _names(model)
     alpha, beta, gamma = model.exponents()
     offset = math.log(4.0 * math.pi) if isinstance(model, NonNewtonianDashpot) else 0.0
+    gamma_max = 5.0 if isinstance(model, NonNewtonianDashpot) else math.inf
     log_damping = jnp.log(model.damping_coefficient(contact)) - offset
     theta = jnp.stack([log_damping, jnp.asarray(gamma, dtype)]) if len(names) == 2 else log_damping[None]
     as_array = lambda x: jnp.asarray(x, dtype)  # noqa: E731
     family = _Family(
-        *map(as_array, (alpha, beta, gamma, model.stiffness(contact), offset)),
+        *map(as_array, (alpha, beta, gamma, model.stiffness(contact), offset, gamma_max)),
     )
     return theta.astype(dtype), family
 
@@ -294,12 +302,14 @@ def _fit_one(theta0, family, contact, data, config):
     # The loops stop on `_converged` evaluated at the θ they return, with that θ's own r and J.
     theta, k, converged, history, r, J, fitted, separated = fit(theta0, family, contact, data, config)
     diverged = ~jnp.all(jnp.isfinite(theta))
-    theta = jnp.where(diverged, theta0, theta)
+    # Outside the model's domain (reachable by a long trial step) no model can be returned.
+    invalid = ~diverged & ~family.valid(theta)
+    theta = jnp.where(diverged | invalid, theta0, theta)
     loss = jnp.sum(r**2)
     _, covariance, identifiable = _statistics(r, J, data, config)
     finite = jnp.isfinite(loss) & ~diverged
     separated = jnp.all(separated | ~data.mask)
-    status = jnp.select([~finite, ~converged, ~separated], [2, 1, 3], 0)
+    status = jnp.select([~finite, invalid, ~converged, ~separated], [2, 4, 1, 3], 0)
     return dict(
         theta=theta,
         covariance=covariance,

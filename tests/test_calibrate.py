@@ -236,3 +236,15 @@ def test_batch_rejects_mixed_model_classes(materials):
         jc.calibrate_batch(
             [jc.KuwabaraKono(1.0), jc.Tsuji(1.0)], contact, [[1.0], [1.0]], [[0.9], [0.9]], method="lm"
         )
+
+
+def test_power_law_index_outside_its_domain_is_invalid(materials):
+    """A long trial step can carry n out of (0, 5]; the fit then reports status 4 instead of
+    failing to build the model (see `_fit_one`)."""
+    contact = jc.Contact.sphere_wall(materials["SS"], materials["SS"])
+    _, family = _calibrate._encode(jc.NonNewtonianDashpot(1e5, 1.0), contact, jnp.float64)
+    valid = [bool(family.valid(jnp.array([11.0, n]))) for n in (-0.26, 0.0, 0.5, 5.0, 5.5)]
+    assert valid == [False, False, True, True, False]
+    _, dashpot = _calibrate._encode(jc.KuwabaraKono(1.0), contact, jnp.float64)
+    assert bool(dashpot.valid(jnp.array([0.0])))
+    assert "valid range" in _calibrate._STATUS[4]
