@@ -21,6 +21,7 @@ $(STAMP_TEST): pyproject.toml | $(BIN)/python
 
 demo: $(STAMP_RUN)
 	$(BIN)/jaxcontact demo --out out
+	$(BIN)/jaxcontact reproduce --out out
 
 lint: $(STAMP_TEST)
 	$(BIN)/ruff check .

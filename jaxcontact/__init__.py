@@ -22,6 +22,7 @@ from ._collide import (
 )
 from ._contact import Contact as Contact
 from ._materials import (
+    assumed_materials as assumed_materials,
     Material as Material,
     material as material,
     materials as materials,
@@ -38,6 +39,12 @@ from ._models import (
     NonNewtonianDashpot as NonNewtonianDashpot,
     PowerLaw as PowerLaw,
     Tsuji as Tsuji,
+)
+from ._reproduce import (
+    Check as Check,
+    reproduce as reproduce,
+    Reproduction as Reproduction,
+    reproduction_assumptions as reproduction_assumptions,
 )
 from ._restitution_data import (
     load_restitution as load_restitution,

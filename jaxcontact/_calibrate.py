@@ -211,14 +211,27 @@ def _statistics(r, jacobian, data, config):
     return step, covariance, identifiable
 
 
-def _converged(r, jacobian, theta, data, config):
-    """Whether the Gauss-Newton step at θ is below tol·(1 + max|θ|), or below 1e-3 of each
-    parameter's standard error (a step the data cannot tell from zero: with noisy data the solve's
-    own error, about 1e-8 relative, sets a floor under the step)."""
+def _converged(r, jacobian, theta, data, config, previous_loss):
+    """Whether the fit has converged at θ: the Gauss-Newton step there is below tol·(1 + max|θ|),
+    or below 1e-3 of each parameter's standard error (a step the data cannot tell from zero), or the
+    loss has stopped falling (relative change below 1e-10 since the previous iteration) with the
+    step below 0.1 of each standard error.
+
+    The last two tests are needed because the Jacobian carries the solve's own error, which, times
+    the residuals, puts a floor under the computed step of about that relative error times
+    √(N - p) standard errors: about 1e-5 relative for the non-Newtonian dashpot, but up to about 1%
+    for models with β < 1 (KK, TS, LH), whose forward-mode derivatives are less accurate (the
+    step-size controller does not control the tangent's error, and δ^β is not smooth at δ = 0).
+    There the optimiser stalls a few hundredths of a standard error from the optimum.
+    """
     step, covariance, identifiable = _statistics(r, jacobian, data, config)
     tolerance = config.tol * (1.0 + jnp.max(jnp.abs(theta)))
     errors = jnp.sqrt(jnp.diagonal(covariance))
-    negligible = identifiable & jnp.all(jnp.abs(step) <= 1e-3 * errors)
+    loss = jnp.sum(r**2)
+    stalled = loss >= previous_loss * (1.0 - 1e-10)
+    # (Infinite errors, as with no degrees of freedom left, make no step negligible.)
+    known = identifiable & jnp.all(jnp.isfinite(errors))
+    negligible = known & jnp.all(jnp.abs(step) <= jnp.where(stalled, 0.1, 1e-3) * errors)
     return (jnp.max(jnp.abs(step)) <= tolerance) | negligible
 
 
@@ -240,7 +253,8 @@ def _fit_optax(theta0, family, contact, data, config):
         r, jacobian = data.residuals(e), data.residual_jacobian(jacobian)
         value = jnp.sum(r**2)
         grad = 2.0 * jacobian.T @ r
-        converged = _converged(r, jacobian, theta, data, config)
+        previous = jnp.where(k > 0, history[jnp.maximum(k - 1, 0)], jnp.inf)
+        converged = _converged(r, jacobian, theta, data, config, previous)
         bad = ~jnp.isfinite(value) | ~jnp.all(jnp.isfinite(grad))
         history = history.at[k].set(value)
         _report(config, k, value)
@@ -279,9 +293,10 @@ def _fit_lm(theta0, family, contact, data, config):
         # which also fires when a heavily damped step is merely short.
         r, jacobian = state.f_info.residual, state.f_info.jac.as_matrix()
         loss = jnp.sum(r**2)
+        previous = jnp.where(k > 0, history[jnp.maximum(k - 1, 0)], jnp.inf)
         history = history.at[k].set(loss)
         _report(config, k, loss)
-        converged = _converged(r, jacobian, theta, data, config)
+        converged = _converged(r, jacobian, theta, data, config, previous)
         failed = (result != optx.RESULTS.successful) | ~jnp.all(jnp.isfinite(theta))
         stop = converged | failed | (k + 1 >= config.steps)
         dynamic = eqx.filter(state, eqx.is_array)
@@ -653,8 +668,10 @@ def calibrate(
         smooth, few-parameter problems). Pass the same instance again to reuse the compilation.
     - `steps`: the iteration budget (default 200 for optax, 100 for lm).
     - `tol`: the tolerance on the parameters (log μ, n, ...): the fit stops, converged, when the
-        Gauss-Newton step at the current point is below `tol·(1 + max|θ|)` or below 1e-3 of each
-        parameter's standard error.
+        Gauss-Newton step at the current point is below `tol·(1 + max|θ|)`, or below 1e-3 of each
+        parameter's standard error, or below 0.1 of it once the loss has stopped falling (the
+        derivatives through the solve are accurate to about 1e-5 relative for the non-Newtonian
+        dashpot but only about 1% for KK, TS and LH, which puts a floor under the step).
     - `gradients`: how each point's restitution is differentiated through the solve and its event
         times: `"forward"` (default; `diffrax.ForwardMode`, one tangent per free parameter) or
         `"reverse"` (`RecursiveCheckpointAdjoint`; compiles about 2x slower).

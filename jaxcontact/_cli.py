@@ -261,20 +261,7 @@ def _generate(args) -> int:
     from ._restitution_data import write_restitution
 
     contact, described = _contact(args)
-    if args.mu is None or args.n is None:
-        if (
-            args.pair
-            or args.wall != "SS"
-            or not args.sphere
-            or any(x is not None for x in (args.radius, args.density, args.youngs, args.poisson))
-        ):
-            raise ValueError(
-                "give --mu and --n: Table 3 holds parameters only for Table 1 spheres on the SS plate"
-            )
-        table = jc.particle_wall_parameters()[args.sphere]
-        mu, n, source = table.mu, table.n, "Table 3 of Alizadeh et al. 2013"
-    else:
-        mu, n, source = args.mu, args.n, "parameters given on the command line"
+    mu, n, source = _nonnewtonian_parameters(args)
     if args.sigma is not None and not (np.isfinite(args.sigma) and args.sigma > 0):
         raise ValueError(f"--sigma must be > 0, got {args.sigma!r}")
     v0 = _velocities(args.v)
@@ -297,6 +284,163 @@ def _generate(args) -> int:
     return 0
 
 
+def _nonnewtonian_parameters(args) -> tuple[float, float, str]:
+    """(mu, n, where they came from): --mu and --n, or Table 3 for a Table 1 sphere on the SS plate."""
+    import jaxcontact as jc
+
+    if args.mu is not None and args.n is not None:
+        return args.mu, args.n, "parameters given on the command line"
+    if (
+        args.pair
+        or args.wall != "SS"
+        or not args.sphere
+        or any(x is not None for x in (args.radius, args.density, args.youngs, args.poisson))
+    ):
+        raise ValueError(
+            "give --mu and --n: Table 3 holds parameters only for Table 1 spheres on the SS plate"
+        )
+    table = jc.particle_wall_parameters()[args.sphere]
+    mu = table.mu if args.mu is None else args.mu
+    n = table.n if args.n is None else args.n
+    return (
+        mu,
+        n,
+        "Table 3 of Alizadeh et al. 2013" if (args.mu, args.n) == (None, None) else "Table 3 and --mu/--n",
+    )
+
+
+def _curve_model(args):
+    """The force model of `jaxcontact curve`, and a description of where its parameters came from."""
+    import jaxcontact as jc
+
+    if args.model == "nonnewtonian":
+        if args.damping is not None:
+            raise ValueError(
+                "--damping is for the other models; the non-Newtonian dashpot takes --mu and --n"
+            )
+        mu, n, source = _nonnewtonian_parameters(args)
+        return jc.NonNewtonianDashpot(mu, n), f"NonNewtonianDashpot(mu={mu:g}, n={n:g}), {source}"
+    if args.mu is not None or args.n is not None:
+        raise ValueError(
+            f"--mu and --n are for the non-Newtonian dashpot; --model {args.model} takes --damping"
+        )
+    if args.model == "hertz":
+        return jc.Hertz(), "Hertz (elastic)"
+    if args.damping is None:
+        raise ValueError(f"--model {args.model} needs --damping (SI units)")
+    cls = getattr(jc, _MODELS[args.model])
+    return cls(args.damping), f"{cls.__name__}(damping={args.damping:g})"
+
+
+def _curve(args) -> int:
+    """One restitution curve: restitution, both contact times and the impulses at each velocity."""
+    import jax.numpy as jnp
+    import numpy as np
+
+    import jaxcontact as jc
+
+    contact, described = _contact(args)
+    model, source = _curve_model(args)
+    v0 = _velocities(args.v)
+    print(f"{source}; {described}")
+    res = _to_numpy(jc.collide(model, contact, jnp.asarray(v0)))
+    columns = {
+        "v0_m_s": v0,
+        "restitution": res.restitution,
+        "contact_time_s": res.contact_time,
+        "repulsive_time_s": res.repulsive_time,
+        "impulse_repulsive_N_s": res.impulse_repulsive,
+        "impulse_attractive_N_s": res.impulse_attractive,
+        "max_overlap_m": res.max_overlap,
+        "max_force_N": res.max_force,
+        "separated": res.separated,
+    }
+    print(
+        f"{'v0 (m/s)':>10s} {'e':>10s} {'t_contact (s)':>14s} {'t_repulsive (s)':>15s} "
+        f"{'P_rep (N s)':>12s} {'P_att (N s)':>12s}"
+    )
+    for i in range(v0.size):
+        flag = "" if res.separated[i] else "  (did not separate)"
+        print(
+            f"{v0[i]:10.5g} {res.restitution[i]:10.6f} {res.contact_time[i]:14.6e} "
+            f"{res.repulsive_time[i]:15.6e} "
+            f"{res.impulse_repulsive[i]:12.5e} {res.impulse_attractive[i]:12.5e}{flag}"
+        )
+    if not np.all(res.separated):
+        print(
+            f"warning: {int(np.sum(~res.separated))} collisions did not separate within the budget",
+            file=sys.stderr,
+        )
+    if args.csv:
+
+        def write(f):
+            f.write(f"# jaxcontact curve: {source}; {described}. SI units.\n")
+            f.write("# command: jaxcontact " + " ".join(sys.argv[1:]) + "\n")
+            w = csv.writer(f)
+            w.writerow(list(columns))
+            w.writerows(zip(*[np.asarray(c).tolist() for c in columns.values()], strict=True))
+
+        write_atomic(pathlib.Path(args.csv), write)
+        print(f"wrote {args.csv}")
+    if args.plot:
+        from ._figures import panels
+
+        spec = lambda y, label, scale=1.0: dict(  # noqa: E731
+            xlabel="impact velocity $v_0$ (m/s)",
+            ylabel=label,
+            lines=[dict(x=v0, y=np.asarray(y) * scale)],
+            legend=False,
+        )
+        panels(
+            args.plot,
+            [
+                dict(spec(res.restitution, "coefficient of restitution $e$ (-)"), title="restitution"),
+                dict(
+                    spec(res.contact_time, "time (µs)", 1e6),
+                    title="contact time (until δ = 0)",
+                    lines=[
+                        dict(x=v0, y=res.contact_time * 1e6, label="until δ = 0"),
+                        dict(x=v0, y=res.repulsive_time * 1e6, label="repulsive", ls="--"),
+                    ],
+                    legend="best",
+                ),
+                dict(
+                    spec(
+                        res.impulse_attractive / np.maximum(res.impulse_repulsive, 1e-300),
+                        "$P_{att}/P_{rep}$ (-)",
+                    ),
+                    title="attractive / repulsive impulse",
+                ),
+            ],
+            title=f"{source}",
+            note=described,
+        )
+        print(f"wrote {args.plot}")
+    return 0 if bool(np.all(res.separated)) else 1
+
+
+def _reproduce(args) -> int:
+    """Reproduce the paper's Figs. 2 and 5-12 and write the reports."""
+    import jaxcontact as jc
+
+    print(
+        "Reproducing Alizadeh, Bertrand & Chaouki (2013) from its Tables 1-3. Assumptions "
+        "(what the paper does not give):"
+    )
+    for a in jc.reproduction_assumptions():
+        print(f"  - {a}")
+    result = jc.reproduce(args.out, points=args.points)
+    print(f"\n{'figure':8s} {'verdict':18s} claim")
+    for c in result.checks:
+        print(f"{c.figure:8s} {c.verdict:18s} {c.claim}")
+    out = pathlib.Path(args.out)
+    print(
+        f"\nwrote {out / 'report.md'}, {out / 'report.html'}, figures in {out / 'figures'}, "
+        f"data in {out / 'data'} ({result.seconds:.0f} s)"
+    )
+    return 0
+
+
 def _add_contact_arguments(p):
     g = p.add_argument_group("contact (SI units)")
     g.add_argument(
@@ -310,10 +454,31 @@ def _add_contact_arguments(p):
     g.add_argument("--poisson", type=float, help="sphere Poisson ratio")
 
 
+def _add_parameter_arguments(p, velocities: str):
+    """--mu, --n (the non-Newtonian dashpot, default Table 3) and --v (the impact velocities)."""
+    p.add_argument("--mu", type=float, help="mu, N m^-1 (m/s)^-n (default: Table 3 for --sphere on SS)")
+    p.add_argument("--n", type=float, help="power-law index n (default: Table 3)")
+    p.add_argument(
+        "--v",
+        default=velocities,
+        help=f"velocities, start:stop:count or v1,v2,... m/s (default {velocities})",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="jaxcontact",
-        description="Normal impacts of spheres with DEM contact force models (Alizadeh et al. 2013), in JAX.",
+        description="Normal impacts of spheres with DEM contact force models (Alizadeh et al. 2013), in JAX. "
+        "SI units throughout; computations in float64.",
+        epilog="examples:\n"
+        "  jaxcontact demo --out out                  restitution of every Table 1 sphere on the SS plate\n"
+        "  jaxcontact reproduce --out out             the paper's Figs. 2, 5-12 and a report (about 2 min)\n"
+        "  jaxcontact curve --sphere SS --mu 1.74e5 --n 1.48 --v 0.05:3:200 --plot curve.png\n"
+        "  jaxcontact fit data/example_LCS_on_SS_generated_from_table3.csv --sphere LCS --plot fit.png\n"
+        "  jaxcontact generate --sphere LCS --v 0.8:2.6:12 --sigma 0.005 --out generated.csv\n"
+        "Run 'jaxcontact COMMAND --help' for each command's options. Table 1 spheres: SS LCS BR CS Ti Al GB "
+        "NY AC DE CE.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser(
@@ -354,6 +519,41 @@ def build_parser() -> argparse.ArgumentParser:
     fit.add_argument("--plot", help="write a PNG of data, fitted curve and residuals here")
     fit.set_defaults(func=_fit)
 
+    curve = sub.add_parser(
+        "curve",
+        help="one restitution curve: e, both contact times and the impulses against v0",
+        description="Simulate the impact at each velocity and print the restitution, the contact time "
+        "(until the overlap is back at 0), the repulsive time (until the force first turns attractive) and "
+        "the repulsive and attractive impulses. Example: jaxcontact curve --sphere SS --wall SS --model "
+        "nonnewtonian --mu 1.74e5 --n 1.48 --v 0.05:3:200 --csv curve.csv --plot curve.png. Without --mu/--n "
+        "the non-Newtonian model takes Table 3's parameters for the sphere. Exit status 0, 1 if some "
+        "collision did not separate, 2 for bad input.",
+    )
+    _add_contact_arguments(curve)
+    curve.add_argument(
+        "--model", choices=list(_MODELS) + ["hertz"], default="nonnewtonian", help="default: nonnewtonian"
+    )
+    _add_parameter_arguments(curve, velocities="0.05:3:200")
+    curve.add_argument(
+        "--damping", type=float, help="damping C of kuwabara-kono, tsuji or lee-herrmann, SI units"
+    )
+    curve.add_argument("--csv", help="write the table as CSV here")
+    curve.add_argument("--plot", help="write a PNG (and SVG) of restitution, times and impulse ratio here")
+    curve.set_defaults(func=_curve)
+
+    rep = sub.add_parser(
+        "reproduce",
+        help="reproduce the paper's Figs. 2 and 5-12 and write report.md / report.html",
+        description="Compute every result figure of Alizadeh et al. 2013 from its Tables 1-3, measure the "
+        "claim each figure makes, and write the figures (PNG, SVG), their data (CSV) and a report giving "
+        "claim, measured numbers and verdict per figure (report.md, and report.html with the figures "
+        "embedded). What the paper leaves out (particle/particle sphere properties, the KK/TS parameters, "
+        "PP's constants) is replaced by labelled assumptions, printed first. About 2 minutes on 2 cores.",
+    )
+    rep.add_argument("--out", default="out", help="output folder (default: out)")
+    rep.add_argument("--points", type=int, default=120, help="velocities per curve (default: 120)")
+    rep.set_defaults(func=_reproduce)
+
     gen = sub.add_parser(
         "generate",
         help="write restitution data GENERATED from the model (e.g. from Table 3), labelled as such",
@@ -362,9 +562,7 @@ def build_parser() -> argparse.ArgumentParser:
         "comments that it is generated, not measured.",
     )
     _add_contact_arguments(gen)
-    gen.add_argument("--mu", type=float, help="mu, N m^-1 (m/s)^-n (default: Table 3 for --sphere on SS)")
-    gen.add_argument("--n", type=float, help="n (default: Table 3)")
-    gen.add_argument("--v", default="0.8:2.6:12", help="velocities, start:stop:count or v1,v2,... m/s")
+    _add_parameter_arguments(gen, velocities="0.8:2.6:12")
     gen.add_argument("--sigma", type=float, help="standard deviation of Gaussian noise added to e")
     gen.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
     gen.add_argument("--out", required=True, help="CSV file to write")

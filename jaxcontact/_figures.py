@@ -110,3 +110,68 @@ def calibration_plot(calibration, path, *, title: str, note: str = "") -> pathli
     fig.tight_layout(rect=(0, 0.05, 1, 1))
     _save(fig, path)
     return path
+
+
+def panels(path, specs: list[dict], *, title: str, note: str = "", ncols: int | None = None) -> pathlib.Path:
+    """A row (or grid) of line-plot panels, written as a PNG and an SVG beside it.
+
+    **Arguments:**
+
+    - `path`: the PNG to write.
+    - `specs`: one dict per panel with keys `title`, `xlabel`, `ylabel` (with units), `lines` (a list
+        of dicts with `x`, `y`, `label` and optional matplotlib keywords such as `color`, `ls`, `lw`,
+        `marker`), and optionally `points` (dicts with `x`, `y`, `text`: labelled markers),
+        `vlines`/`hlines` (lists of (position, label)), `span` ((low, high, label): a shaded band),
+        `xscale`/`yscale` and `legend` (a matplotlib `loc`, or `False`).
+    - `title`: the figure title; `note`: provenance and assumptions, printed under the axes.
+    - `ncols`: panels per row (default: all in one row).
+
+    **Returns:**
+
+    The PNG's path.
+    """
+    path = pathlib.Path(path)
+    ncols = ncols or len(specs)
+    nrows = -(-len(specs) // ncols)
+    width = max(4.8 * ncols, 7.5)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(width, 3.9 * nrows + 0.6), squeeze=False)
+    for ax in axes.flat[len(specs) :]:
+        ax.set_visible(False)
+    for ax, spec in zip(axes.flat, specs, strict=False):
+        if "span" in spec:
+            low, high, label = spec["span"]
+            ax.axvspan(low, high, color="0.92", zorder=0, label=label)
+        for line in spec.get("lines", []):
+            style = {k: v for k, v in line.items() if k not in ("x", "y", "label")}
+            ax.plot(line["x"], line["y"], label=line.get("label"), **style)
+        for point in spec.get("points", []):
+            ax.plot(point["x"], point["y"], "o", color=point.get("color", "k"), ms=5)
+            ax.annotate(
+                point["text"], (point["x"], point["y"]), xytext=(4, 3), textcoords="offset points", fontsize=7
+            )
+        for x, label in spec.get("vlines", []):
+            ax.axvline(x, color="0.4", ls=":", lw=1, label=label)
+        for i, (y, label) in enumerate(spec.get("hlines", [])):
+            ax.axhline(y, color=("0.4", "C4", "C5")[i % 3], ls=("--", "-.", ":")[i % 3], lw=1, label=label)
+        ax.set_xscale(spec.get("xscale", "linear"))
+        ax.set_yscale(spec.get("yscale", "linear"))
+        ax.set_xlabel(spec["xlabel"])
+        ax.set_ylabel(spec["ylabel"])
+        ax.set_title(spec.get("title", ""), fontsize=10)
+        ax.grid(alpha=0.3)
+        if spec.get("legend", "best") is not False:
+            ax.legend(fontsize=7, loc=spec.get("legend", "best"))
+    fig.suptitle(title, fontsize=11)
+    if note:
+        fig.text(
+            0.5,
+            0.005,
+            textwrap.fill(note, int(19 * width)),
+            ha="center",
+            va="bottom",
+            fontsize=6.5,
+            color="0.3",
+        )
+    fig.tight_layout(rect=(0, 0.06 if note else 0, 1, 1))
+    _save(fig, path, svg=True)
+    return path

@@ -74,19 +74,21 @@ def _float_or_none(text: str) -> float | None:
     return float(text) if text.strip() else None
 
 
+def _material(row: dict[str, str]) -> Material:
+    """A row of `table1_materials.csv` (or of a file with its columns) as a Material, in SI units."""
+    return Material(
+        youngs_modulus=float(row["youngs_modulus_Pa"]),
+        poisson_ratio=float(row["poisson_ratio"]),
+        density=float(row["density_kg_m3"]),
+        radius=float(row["diameter_mm"]) / 2000.0,
+        name=row["abbr"],
+        hardness_vickers=_float_or_none(row["hardness_vickers"]),
+    )
+
+
 @ft.cache
 def _table1() -> tuple[Material, ...]:
-    return tuple(
-        Material(
-            youngs_modulus=float(row["youngs_modulus_Pa"]),
-            poisson_ratio=float(row["poisson_ratio"]),
-            density=float(row["density_kg_m3"]),
-            radius=float(row["diameter_mm"]) / 2000.0,
-            name=row["abbr"],
-            hardness_vickers=float(row["hardness_vickers"]),
-        )
-        for row in _read_table("table1_materials.csv")
-    )
+    return tuple(_material(row) for row in _read_table("table1_materials.csv"))
 
 
 def materials() -> dict[str, Material]:
@@ -108,6 +110,39 @@ def material(abbr: str) -> Material:
     if abbr not in table:
         raise ValueError(f"unknown material {abbr!r}; Table 1 has {', '.join(table)}")
     return table[abbr]
+
+
+@ft.cache
+def _assumed() -> tuple[tuple[Material, str, str], ...]:
+    return tuple(
+        (_material(row), row["name"], row["used_for"]) for row in _read_table("assumed_properties.csv")
+    )
+
+
+def assumed_materials(used_for: str = "particle/particle") -> dict[str, Material]:
+    """Sphere properties the paper does **not** give, as labelled assumptions (`data/assumed_properties.csv`).
+
+    **Arguments:**
+
+    - `used_for`: `"particle/particle"` for the Table 2 spheres (SS, BR, LE, Al, MR, ChS: assumed
+        1-inch spheres with Table 1 or handbook constants), or `"particle/wall"` for polypropylene
+        (PP: the paper's 4 mm and 48 HV, handbook elastic constants and density).
+
+    **Returns:**
+
+    A dict from abbreviation to [`Material`][] (E in Pa, ρ in kg/m³, R in m). Every value is an
+    assumption: label results that depend on it as such.
+    """
+    rows = [m for m, _, use in _assumed() if use == used_for]
+    if not rows:
+        uses = sorted({use for _, _, use in _assumed()})
+        raise ValueError(f"`used_for` must be one of {uses}, got {used_for!r}")
+    return {m.name: m for m in rows}
+
+
+def assumption_notes() -> dict[str, str]:
+    """Abbreviation -> a one-line description of each assumed material, for printing."""
+    return {f"{m.name} ({use})": name for m, name, use in _assumed()}
 
 
 @dataclasses.dataclass(frozen=True)

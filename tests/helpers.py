@@ -14,6 +14,7 @@ from scipy.special import gamma as gamma_fn
 # shape). Tight: float64 at rtol 1e-12.
 TIGHT = dict(rtol=1e-12, atol=1e-14, max_steps=4096, solver=diffrax.Tsit5())
 VELOCITIES = np.array([0.05, 0.8, 1.6, 2.6])
+V0 = np.linspace(0.8, 2.6, 12)  # the paper's particle/wall range, 12 points
 
 
 def hertz_contact_time_factor() -> float:
@@ -123,3 +124,33 @@ def effective(a, b=None):
     eb, nub, rhob, rb = b
     mb = rhob * 4 / 3 * math.pi * rb**3
     return ma * mb / (ma + mb), ra * rb / (ra + rb), 1 / ((1 - nua**2) / ea + (1 - nub**2) / eb)
+
+
+def check_recovery(table3, method):
+    """Fit all eleven Table 3 materials in one batch (datasets of different lengths) from a far start,
+    and check that the parameters are recovered to 1e-4 and the record is consistent."""
+    import jaxcontact as jc
+
+    abbrs = list(table3)
+    # Datasets of different lengths (padded and masked inside): drop 0-2 high-velocity points.
+    lengths = [12 - (i % 3) for i in range(len(abbrs))]
+    cal = jc.calibrate_batch(
+        jc.NonNewtonianDashpot(1e4, 1.0),
+        [table3[a][0] for a in abbrs],
+        [V0[:k] for k in lengths],
+        [table3[a][2][:k] for a in abbrs for k in [lengths[abbrs.index(a)]]],
+        method=method,
+    )
+    assert len(cal) == len(abbrs)
+    for i, abbr in enumerate(abbrs):
+        fit = cal[i]
+        true = table3[abbr][1]
+        assert bool(fit.converged), (abbr, fit.reason)
+        mu, n = fit.parameters()["mu"][0], fit.parameters()["n"][0]
+        assert abs(mu / true.mu - 1) < 1e-4, (abbr, mu, true.mu)
+        assert abs(n / true.n - 1) < 1e-4, (abbr, n, true.n)
+        k = lengths[i]
+        assert np.asarray(fit.mask).sum() == k
+        assert np.all(np.asarray(fit.residuals)[k:] == 0)
+        assert float(fit.rms) < 1e-6
+        assert isinstance(fit.model, jc.NonNewtonianDashpot)

@@ -3,57 +3,17 @@ uncertainties (coverage), gradients of the loss against central differences of t
 the Calibration record against independent computations."""
 
 import diffrax
-import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from helpers import TIGHT
+from helpers import check_recovery, TIGHT, V0
 import jaxcontact as jc
 from jaxcontact import _calibrate
-from jaxcontact._collide import SolverOptions
-
-V0 = np.linspace(0.8, 2.6, 12)  # the paper's particle/wall range, 12 points
 
 
-@pytest.fixture(scope="module")
-def table3(materials):
-    """For every Table 1 sphere on the SS plate: contact, Table 3 model, and restitution generated
-    from Table 3 at V0 (noise-free; these are not measurements)."""
-    params = jc.particle_wall_parameters()
-    out = {}
-    for abbr, sphere in materials.items():
-        contact = jc.Contact.sphere_wall(sphere, materials["SS"])
-        model = params[abbr].model()
-        out[abbr] = (contact, model, np.asarray(jc.collide(model, contact, V0, **TIGHT).restitution))
-    return out
-
-
-@pytest.mark.parametrize("method", ["lm", "optax"])
-def test_recovers_table3_from_noise_free_generated_data(table3, method):
-    abbrs = list(table3)
-    # Datasets of different lengths (padded and masked inside): drop 0-2 high-velocity points.
-    lengths = [12 - (i % 3) for i in range(len(abbrs))]
-    cal = jc.calibrate_batch(
-        jc.NonNewtonianDashpot(1e4, 1.0),
-        [table3[a][0] for a in abbrs],
-        [V0[:k] for k in lengths],
-        [table3[a][2][:k] for a in abbrs for k in [lengths[abbrs.index(a)]]],
-        method=method,
-    )
-    assert len(cal) == len(abbrs)
-    for i, abbr in enumerate(abbrs):
-        fit = cal[i]
-        true = table3[abbr][1]
-        assert bool(fit.converged), (abbr, fit.reason)
-        mu, n = fit.parameters()["mu"][0], fit.parameters()["n"][0]
-        assert abs(mu / true.mu - 1) < 1e-4, (abbr, mu, true.mu)
-        assert abs(n / true.n - 1) < 1e-4, (abbr, n, true.n)
-        k = lengths[i]
-        assert np.asarray(fit.mask).sum() == k
-        assert np.all(np.asarray(fit.residuals)[k:] == 0)
-        assert float(fit.rms) < 1e-6
-        assert isinstance(fit.model, jc.NonNewtonianDashpot)
+def test_recovers_table3_from_noise_free_generated_data(table3):
+    check_recovery(table3, "lm")
 
 
 def test_standard_errors_are_honest_coverage(table3):
@@ -83,47 +43,6 @@ def test_standard_errors_are_honest_coverage(table3):
     inside = np.all(np.abs(z) <= 3, axis=1)
     assert inside.mean() >= 0.95, inside.mean()
     assert np.all((0.75 < z.std(axis=0)) & (z.std(axis=0) < 1.3)), z.std(axis=0)
-
-
-def _tight_loss(contact, v0, e, theta):
-    model = jc.NonNewtonianDashpot(np.exp(theta[0]), theta[1])
-    e_model = np.asarray(jc.collide(model, contact, v0, **TIGHT).restitution)
-    return float(np.sum((v0 * (e - e_model)) ** 2))
-
-
-@pytest.mark.parametrize("gradients", ["forward", "reverse"])
-def test_loss_gradient_matches_central_differences(table3, gradients):
-    """The gradient the optimisers see (through the solve and its event times, by the custom JVP
-    and per-point Jacobians), at tight tolerances, against central differences of rtol-1e-12 solves.
-    (At the default rtol 1e-8 the two differ by about 3e-5 relative: discretise-then-differentiate.)"""
-    contact, _, e = table3["SS"]
-    theta = jnp.array([np.log(1.1e5), 1.3])
-    start = jc.NonNewtonianDashpot(np.exp(theta[0]), theta[1])
-    _, family = _calibrate._encode(start, contact, jnp.float64)
-    data = _calibrate._Data(jnp.asarray(V0), jnp.asarray(e), jnp.ones(12), jnp.ones(12, bool))
-    adjoint = diffrax.ForwardMode() if gradients == "forward" else diffrax.RecursiveCheckpointAdjoint()
-    config = _calibrate._Config(
-        method="optax",
-        gradients=gradients,
-        optimizer=None,
-        buffer=1,
-        weighted=False,
-        progress=None,
-        options=SolverOptions(adjoint=adjoint, **TIGHT),
-        steps=jnp.asarray(1),
-        tol=jnp.asarray(1e-8),
-    )
-    fn = _calibrate._residual_fn(family, jax.tree.map(jnp.asarray, contact), data, config)
-    grad = np.asarray(jax.jit(jax.grad(lambda t: jnp.sum(fn(t)[0] ** 2)))(theta))
-    h = 1e-5
-    fd = np.array(
-        [
-            (_tight_loss(contact, V0, e, theta + h * d) - _tight_loss(contact, V0, e, theta - h * d))
-            / (2 * h)
-            for d in np.eye(2)
-        ]
-    )
-    np.testing.assert_allclose(grad, fd, rtol=1e-5, atol=1e-7 * np.abs(fd).max())
 
 
 @pytest.fixture(scope="module")

@@ -21,6 +21,8 @@ def test_wheel_ships_the_tables(tmp_path):
         "assert m._data_file('table3_particle_wall.csv').is_file(); "
         "assert 'site' in jc.__file__ and len(jc.materials()) == 11; "
         "assert len(jc.particle_wall_parameters()) == 12; "
+        "assert m._data_file('assumed_properties.csv').is_file(); "
+        "assert 'PP' in jc.assumed_materials('particle/wall'); "
         "print(len(jc.particle_particle_parameters()))"
     )
     run = subprocess.run(
