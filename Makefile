@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP_RUN := $(VENV)/.installed-run
 STAMP_TEST := $(VENV)/.installed-test
 
-.PHONY: demo test lint format clean
+.PHONY: demo test bench lint format clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -29,6 +29,11 @@ lint: $(STAMP_TEST)
 
 test: $(STAMP_TEST) lint
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile
+
+# Benchmarks: scripts that print their figures and append them to benchmarks/RESULTS.md.
+bench: $(STAMP_TEST)
+	$(BIN)/python benchmarks/collide_timing.py
+	$(BIN)/python benchmarks/calibration_timing.py
 
 format: $(STAMP_TEST)
 	$(BIN)/ruff format .

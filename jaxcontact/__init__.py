@@ -13,6 +13,7 @@ from ._calibrate import (
     starting_model as starting_model,
 )
 from ._collide import (
+    batch_mesh as batch_mesh,
     collide as collide,
     Collision as Collision,
     elastic_max_overlap as elastic_max_overlap,

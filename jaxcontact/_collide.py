@@ -24,8 +24,10 @@ import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
 import jax.tree_util as jtu
 from jaxtyping import Array, ArrayLike, Bool, Float, Int
+import numpy as np
 import optimistix as optx
 
 from ._contact import Contact
@@ -278,9 +280,59 @@ def _collide_one(model, contact, v0, options):
     )
 
 
+def _collide_local(model, contact, v0, options, chunk_size):
+    """All collisions of a flat `v0`: one vmap, or `lax.map` over chunks of `chunk_size` (whose
+    working memory is that of one chunk)."""
+    one = lambda v: _collide_one(model, contact, v, options)  # noqa: E731
+    if chunk_size is None:
+        return jax.vmap(one)(v0)
+    return jax.lax.map(one, v0, batch_size=chunk_size)
+
+
 @eqx.filter_jit
-def _collide_flat(model, contact, v0, options):
-    return jax.vmap(_collide_one, in_axes=(None, None, 0, None))(model, contact, v0, options)
+def _collide_flat(model, contact, v0, options, chunk_size, mesh):
+    if mesh is None:
+        return _collide_local(model, contact, v0, options, chunk_size)
+    # GSPMD partitions the vmapped solve along the batch: each device solves its share (the loop
+    # conditions are combined across devices). (`jax.shard_map` would avoid that, but lineax's
+    # structure checks in the event root finder fail inside it, with jax 0.10 / lineax 0.1.)
+    sharding = NamedSharding(mesh, PartitionSpec(mesh.axis_names[0]))
+    v0 = jax.lax.with_sharding_constraint(v0, sharding)
+    out = _collide_local(model, contact, v0, options, chunk_size)
+    return jax.lax.with_sharding_constraint(out, sharding)
+
+
+def batch_mesh(devices=None) -> Mesh:
+    """A one-axis device mesh (axis `"batch"`) over `devices` (default: every device JAX sees), for
+    the `mesh` argument of [`collide`][] and [`calibrate_batch`][].
+
+    **Arguments:**
+
+    - `devices`: a sequence of JAX devices, or `None` for `jax.devices()`.
+
+    **Returns:**
+
+    A `jax.sharding.Mesh`.
+    """
+    devices = jax.devices() if devices is None else list(devices)
+    return Mesh(np.array(devices), ("batch",))
+
+
+def _check_batching(chunk_size, mesh):
+    if chunk_size is not None and (
+        isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1
+    ):
+        raise ValueError(f"`chunk_size` must be a positive integer or None, got {chunk_size!r}")
+    if mesh is not None and (not isinstance(mesh, Mesh) or len(mesh.axis_names) != 1):
+        raise ValueError(
+            f"`mesh` must be a one-axis jax.sharding.Mesh (see jaxcontact.batch_mesh), got {mesh!r}"
+        )
+
+
+def _pad(flat, multiple):
+    """`flat` padded with copies of its last element to a multiple of `multiple`; and the pad size."""
+    pad = (-flat.shape[0]) % multiple
+    return (jnp.concatenate([flat, jnp.repeat(flat[-1:], pad)]) if pad else flat), pad
 
 
 def _prepare(model, contact, v0):
@@ -301,7 +353,15 @@ def _cast(tree, dtype):
     return jtu.tree_map(lambda x: jnp.asarray(x, dtype) if eqx.is_array_like(x) else x, tree)
 
 
-def collide(model: AbstractForceModel, contact: Contact, v0: ArrayLike, **solver_options) -> Collision:
+def collide(
+    model: AbstractForceModel,
+    contact: Contact,
+    v0: ArrayLike,
+    *,
+    chunk_size: int | None = None,
+    mesh: Mesh | None = None,
+    **solver_options,
+) -> Collision:
     """Simulate the normal impact at each velocity in `v0`.
 
     One call is one jit-compiled computation, `jax.vmap`-ped over the velocities; later calls with
@@ -315,6 +375,13 @@ def collide(model: AbstractForceModel, contact: Contact, v0: ArrayLike, **solver
     - `model`: a force model, e.g. [`NonNewtonianDashpot`][] (its parameters in SI units).
     - `contact`: the [`Contact`][] (m* in kg, R* in m, E* in Pa).
     - `v0`: the impact (approach) velocities, in m/s, > 0; any shape.
+    - `chunk_size`: if given, the velocities are solved `chunk_size` at a time (`jax.lax.map`
+        with `batch_size`), so working memory stays bounded for millions of velocities; the
+        results agree to rounding (about 1e-14).
+    - `mesh`: a one-axis `jax.sharding.Mesh` (e.g. [`batch_mesh`][]`()`) to split the velocities
+        over its devices (GSPMD partitions the vmapped solve; each device solves its share, with
+        `chunk_size` if given). The batch is padded to a multiple of the device count. Results agree with the
+        unsplit call to about 1e-11 relative (XLA compiles the partitioned program differently).
     - `**solver_options`: fields of [`SolverOptions`][] (`rtol`, `atol`, `solver`, `adjoint`,
         `max_steps`, `max_scaled_time`).
 
@@ -327,10 +394,12 @@ def collide(model: AbstractForceModel, contact: Contact, v0: ArrayLike, **solver
     `ValueError` before anything is compiled; traced values are not checked. A collision that does
     not separate within the budget is flagged by `separated = False` and has restitution 0.
     """
+    _check_batching(chunk_size, mesh)
     options = SolverOptions(**solver_options)
     model, contact, v0 = _prepare(model, contact, v0)
-    out = _collide_flat(model, contact, v0.reshape(-1), options)
-    return jtu.tree_map(lambda x: x.reshape(v0.shape), out)
+    flat, pad = _pad(v0.reshape(-1), 1 if mesh is None else mesh.size)
+    out = _collide_flat(model, contact, flat, options, chunk_size, mesh)
+    return jtu.tree_map(lambda x: x[: x.shape[0] - pad].reshape(v0.shape), out)
 
 
 def _trajectory_one(model, contact, v0, options, n):
