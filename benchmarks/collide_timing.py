@@ -134,15 +134,41 @@ def main():
             f"{scipy_per:.0f} µs per collision; jaxcontact is {scipy_per / per:.0f}x faster"
         )
 
-    # 3. float32
-    x32 = jnp.asarray(v0, jnp.float32)
-    out32 = jax.block_until_ready(jc.collide(model, contact, x32))
-    steady32 = _time(lambda: jc.collide(model, contact, x32 * jnp.float32(1 + 1e-6)))
-    err32 = float(np.max(np.abs(np.asarray(out32.restitution, np.float64) - np.asarray(tight.restitution))))
-    say(
-        f"3. float32: {steady32 / N * 1e6:.1f} µs per collision ({steady / steady32:.2f}x float64's speed); "
-        f"max |e32 - e_tight| = {err32:.1e}"
+    # 3. float32, in a process without x64 (diffrax's events mix dtypes otherwise)
+    code32 = textwrap.dedent(
+        """
+        import statistics, time
+        import jax
+        import jax.numpy as jnp
+        import numpy as np
+        import jaxcontact as jc
+
+        m = jc.materials()
+        contact = jc.Contact.sphere_wall(m["SS"], m["SS"])
+        model = jc.particle_wall_parameters()["SS"].model()
+        x = jnp.linspace(0.05, 3.0, 10_000, dtype=jnp.float32)
+        out = jax.block_until_ready(jc.collide(model, contact, x))
+        runs = []
+        for _ in range(5):
+            t = time.perf_counter()
+            jax.block_until_ready(jc.collide(model, contact, x * jnp.float32(1 + 1e-6)))
+            runs.append(time.perf_counter() - t)
+        np.save("/tmp/jaxcontact_bench_e32.npy", np.asarray(out.restitution, np.float64))
+        print(statistics.median(runs))
+        """
     )
+    proc = subprocess.run([sys.executable, "-c", code32], capture_output=True, text=True)
+    if proc.returncode == 0:
+        steady32 = float(proc.stdout.split()[-1])
+        e32 = np.load("/tmp/jaxcontact_bench_e32.npy")
+        err32 = float(np.max(np.abs(e32 - np.asarray(tight.restitution))))
+        say(
+            f"3. float32: {steady32 / N * 1e6:.1f} µs per collision "
+            f"({steady / steady32:.2f}x float64's speed); "
+            f"max |e32 - e_tight| = {err32:.1e}"
+        )
+    else:
+        say(f"3. float32: failed: {proc.stderr.strip().splitlines()[-1]}")
 
     # 4. two forced CPU devices
     code = textwrap.dedent(

@@ -7,26 +7,11 @@ import subprocess
 import sys
 import textwrap
 
-import numpy as np
 import pytest
 
 import jaxcontact as jc
 
 ROOT = pathlib.Path(__file__).parent.parent
-
-
-def test_chunked_gives_the_same_results(materials):
-    contact = jc.Contact.sphere_wall(materials["BR"], materials["SS"])
-    model = jc.NonNewtonianDashpot(1.62e5, 1.30)
-    v0 = np.linspace(0.05, 3.0, 21).reshape(3, 7)
-    plain = jc.collide(model, contact, v0)
-    chunked = jc.collide(model, contact, v0, chunk_size=4)  # 21 = 5 chunks of 4 and a remainder
-    for name in ("restitution", "contact_time", "repulsive_time", "impulse_attractive", "num_steps"):
-        a, b = np.asarray(getattr(plain, name)), np.asarray(getattr(chunked, name))
-        assert a.shape == b.shape == (3, 7)
-        # Equal to rounding: the remainder chunk is a vmap of another width, which XLA vectorises
-        # differently (2e-14 seen).
-        np.testing.assert_allclose(b, a, rtol=1e-12, atol=0)
 
 
 @pytest.mark.parametrize(
@@ -43,7 +28,7 @@ def test_bad_batching_arguments(materials, kwargs, message):
         jc.collide(jc.NonNewtonianDashpot(1.62e5, 1.30), contact, [1.0], **kwargs)
 
 
-def test_mesh_of_two_cpu_devices_gives_the_same_results():
+def test_chunks_and_a_mesh_of_two_cpu_devices_give_the_same_results():
     code = textwrap.dedent(
         """
         import jax
@@ -56,16 +41,20 @@ def test_mesh_of_two_cpu_devices_gives_the_same_results():
         contact = jc.Contact.sphere_wall(m["SS"], m["SS"])
         model = jc.NonNewtonianDashpot(1.74e5, 1.48)
         v0 = np.linspace(0.05, 3.0, 101)  # odd: padded to a multiple of 2 inside
-        one = jc.collide(model, contact, v0)
-        mesh = jc.batch_mesh()
-        for kwargs in (dict(mesh=mesh), dict(mesh=mesh, chunk_size=8)):
-            two = jc.collide(model, contact, v0, **kwargs)
-            for name in ("restitution", "contact_time", "impulse_repulsive", "max_force"):
-                a, b = np.asarray(getattr(one, name)), np.asarray(getattr(two, name))
-                assert a.shape == b.shape == (101,)
-                # Not bit for bit: XLA compiles the partitioned program differently (1e-11 seen).
-                np.testing.assert_allclose(b, a, rtol=1e-10, atol=0)
-            np.testing.assert_array_equal(np.asarray(two.num_steps), np.asarray(one.num_steps))
+        one = jc.collide(model, contact, v0.reshape(1, 101))
+        # chunk_size: 101 = 12 chunks of 8 and a remainder, which XLA vectorises at another width
+        # (2e-14 seen); mesh: the batch padded to 102 and partitioned over the 2 devices, which XLA
+        # compiles differently (1e-11 seen). Neither is bit for bit.
+        for kwargs, rtol in ((dict(chunk_size=8), 1e-12), (dict(mesh=jc.batch_mesh()), 1e-10)):
+            other = jc.collide(model, contact, v0.reshape(1, 101), **kwargs)
+            scale = float(np.max(np.asarray(one.impulse_repulsive)))
+            for name in ("restitution", "contact_time", "repulsive_time", "impulse_repulsive",
+                         "impulse_attractive", "max_force"):
+                a, b = np.asarray(getattr(one, name)), np.asarray(getattr(other, name))
+                assert a.shape == b.shape == (1, 101)
+                atol = rtol * scale if name.startswith("impulse") else 0.0
+                np.testing.assert_allclose(b, a, rtol=rtol, atol=atol, err_msg=f"{kwargs} {name}")
+            np.testing.assert_array_equal(np.asarray(other.num_steps), np.asarray(one.num_steps))
         print("ok")
         """
     )
