@@ -27,8 +27,12 @@ lint: $(STAMP_TEST)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 
+# The slowest test files first, so that the two workers finish together.
+SLOW_FIRST := tests/test_notebooks.py tests/test_calibrate.py tests/test_reproduce.py tests/test_calibrate_optax.py
+TESTS := $(SLOW_FIRST) $(filter-out $(SLOW_FIRST),$(sort $(wildcard tests/test_*.py)))
+
 test: $(STAMP_TEST) lint
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile $(TESTS)
 
 # Benchmarks: scripts that print their figures and append them to benchmarks/RESULTS.md.
 bench: $(STAMP_TEST)

@@ -154,22 +154,3 @@ def check_recovery(table3, method):
         assert np.all(np.asarray(fit.residuals)[k:] == 0)
         assert float(fit.rms) < 1e-6
         assert isinstance(fit.model, jc.NonNewtonianDashpot)
-
-
-def execute_notebook(name: str) -> None:
-    """Run `notebooks/<name>` top to bottom in a fresh kernel and fail on any cell's error. (One test
-    file per notebook, so that the test workers run them in parallel.)"""
-    import pathlib
-
-    from nbclient import NotebookClient
-    import nbformat
-
-    path = pathlib.Path(__file__).parent.parent / "notebooks" / name
-    nb = nbformat.read(path, as_version=4)
-    NotebookClient(
-        nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
-    ).execute()
-    errors = [
-        o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.output_type == "error"
-    ]
-    assert not errors, errors

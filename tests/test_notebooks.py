@@ -1,20 +1,23 @@
-"""Every notebook in notebooks/ has a test (each notebook's test lives in its own file, see
-`helpers.execute_notebook`), and the calibration notebook runs from top to bottom."""
+"""The notebooks run from top to bottom without error (in a fresh kernel, float64)."""
 
 import pathlib
 
 import pytest
 
-from helpers import execute_notebook
-
-NOTEBOOKS = sorted(p.name for p in (pathlib.Path(__file__).parent.parent / "notebooks").glob("*.ipynb"))
-TESTED = {"calibration.ipynb", "restitution_curves.ipynb", "model_comparison.ipynb"}
-
-
-def test_every_notebook_is_executed_by_a_test():
-    assert set(NOTEBOOKS) == TESTED, "add a tests/test_notebook_<name>.py for each new notebook"
+NOTEBOOKS = sorted((pathlib.Path(__file__).parent.parent / "notebooks").glob("*.ipynb"))
 
 
 @pytest.mark.slow
-def test_calibration_notebook_executes():
-    execute_notebook("calibration.ipynb")
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.name for p in NOTEBOOKS])
+def test_notebook_executes(path):
+    from nbclient import NotebookClient
+    import nbformat
+
+    nb = nbformat.read(path, as_version=4)
+    NotebookClient(
+        nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
+    ).execute()
+    errors = [
+        o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.output_type == "error"
+    ]
+    assert not errors
