@@ -211,7 +211,7 @@ def _statistics(r, jacobian, data, config):
     return step, covariance, identifiable
 
 
-def _converged(r, jacobian, theta, data, config, previous_loss):
+def _converged(r, jacobian, theta, data, config, history, k):
     """Whether the fit has converged at θ: the Gauss-Newton step there is below tol·(1 + max|θ|),
     or below 1e-3 of each parameter's standard error (a step the data cannot tell from zero), or the
     loss has stopped falling (relative change below 1e-10 since the previous iteration) with the
@@ -228,6 +228,7 @@ def _converged(r, jacobian, theta, data, config, previous_loss):
     tolerance = config.tol * (1.0 + jnp.max(jnp.abs(theta)))
     errors = jnp.sqrt(jnp.diagonal(covariance))
     loss = jnp.sum(r**2)
+    previous_loss = jnp.where(k > 0, history[jnp.maximum(k - 1, 0)], jnp.inf)
     stalled = loss >= previous_loss * (1.0 - 1e-10)
     # (Infinite errors, as with no degrees of freedom left, make no step negligible.)
     known = identifiable & jnp.all(jnp.isfinite(errors))
@@ -253,8 +254,7 @@ def _fit_optax(theta0, family, contact, data, config):
         r, jacobian = data.residuals(e), data.residual_jacobian(jacobian)
         value = jnp.sum(r**2)
         grad = 2.0 * jacobian.T @ r
-        previous = jnp.where(k > 0, history[jnp.maximum(k - 1, 0)], jnp.inf)
-        converged = _converged(r, jacobian, theta, data, config, previous)
+        converged = _converged(r, jacobian, theta, data, config, history, k)
         bad = ~jnp.isfinite(value) | ~jnp.all(jnp.isfinite(grad))
         history = history.at[k].set(value)
         _report(config, k, value)
@@ -293,10 +293,9 @@ def _fit_lm(theta0, family, contact, data, config):
         # which also fires when a heavily damped step is merely short.
         r, jacobian = state.f_info.residual, state.f_info.jac.as_matrix()
         loss = jnp.sum(r**2)
-        previous = jnp.where(k > 0, history[jnp.maximum(k - 1, 0)], jnp.inf)
+        converged = _converged(r, jacobian, theta, data, config, history, k)
         history = history.at[k].set(loss)
         _report(config, k, loss)
-        converged = _converged(r, jacobian, theta, data, config, previous)
         failed = (result != optx.RESULTS.successful) | ~jnp.all(jnp.isfinite(theta))
         stop = converged | failed | (k + 1 >= config.steps)
         dynamic = eqx.filter(state, eqx.is_array)

@@ -344,33 +344,30 @@ def reproduce(out, *, points: int = 120, progress: Callable[[str], None] | None 
 
     # --- Stage B: KK and TS curves, Fig. 2 and Fig. 11 scalars -----------------------------------
     step("KK and TS curves and the Fig. 2 / Fig. 11 collisions (same compiled solve)")
+    elastic = PowerLaw(1.5, 0.5, 1.0, 0.0)  # e = 1 in Fig. 2: the Hertz contact both models share
+    # The single collisions of Figs. 2 and 11: their scalars come from the collide call, their
+    # histories from the trajectory call.
+    singles = [
+        (("fig2", name, e), stand_in[name, ("fig2", e)], ss, _FIG2_V0)
+        for name in ("KK", "TS")
+        for e in _FIG2_LEVELS
+    ]
+    singles.append((("fig2", "elastic"), elastic, ss, _FIG2_V0))
+    for k in ("SS", "BR", "LE"):
+        for name, model in (("ours", ours_pp[k]), ("KK", stand_in["KK", k]), ("TS", stand_in["TS", k])):
+            singles.append((("fig11", name, k), model, pp[k], _FIG11_V0))
     b = _Rows()
     for k in pp:
         for name in ("KK", "TS"):
             b.add(("pp", name, k), stand_in[name, k], pp[k], grid[k])
-    for name in ("KK", "TS"):
-        for e in _FIG2_LEVELS:
-            b.add(("fig2", name, e), stand_in[name, ("fig2", e)], ss, _FIG2_V0)
-    b.add(("fig2", "elastic"), PowerLaw(1.5, 0.5, 1.0, 0.0), ss, _FIG2_V0)
-
-    def fig11_models(k):
-        return {"ours": ours_pp[k], "KK": stand_in["KK", k], "TS": stand_in["TS", k]}
-
-    for k in ("SS", "BR", "LE"):
-        for name, model in fig11_models(k).items():
-            b.add(("fig11", name, k), model, pp[k], _FIG11_V0)
+    t = _Rows()
+    for row in singles:
+        b.add(*row)
+        t.add(*row)
     assert len(b) == 8 * points + 18
     res_b = b.collide(size)
 
     step("force, overlap and velocity histories for Figs. 2 and 11 (one batched call)")
-    t = _Rows()
-    for name in ("KK", "TS"):
-        for e in _FIG2_LEVELS:
-            t.add(("fig2", name, e), stand_in[name, ("fig2", e)], ss, _FIG2_V0)
-    t.add(("fig2", "elastic"), PowerLaw(1.5, 0.5, 1.0, 0.0), ss, _FIG2_V0)
-    for k in ("SS", "BR", "LE"):
-        for name, model in fig11_models(k).items():
-            t.add(("fig11", name, k), model, pp[k], _FIG11_V0)
     traj = t.trajectories(600)
 
     # --- Measurements, figures, data ---------------------------------------------------------
@@ -389,11 +386,14 @@ def reproduce(out, *, points: int = 120, progress: Callable[[str], None] | None 
         return {"ours": res_a[("pp", k)], "KK": res_b[("pp", "KK", k)], "TS": res_b[("pp", "TS", k)]}
 
     # Fig. 2 -------------------------------------------------------------------------------
+    def fig2(results, name, e):
+        """The Fig. 2 collision of model `name` at restitution level `e` (e = 1: the elastic one)."""
+        return results[("fig2", "elastic")] if e == 1.0 else results[("fig2", name, e)]
+
     f2 = {}
     for name in ("KK", "TS"):
         for e in (1.0,) + _FIG2_LEVELS:
-            r = res_b[("fig2", "elastic")] if e == 1.0 else res_b[("fig2", name, e)]
-            h = traj[("fig2", "elastic")] if e == 1.0 else traj[("fig2", name, e)]
+            r, h = fig2(res_b, name, e), fig2(traj, name, e)
             tc, tr = float(r["contact_time"][0]), float(r["repulsive_time"][0])
             peak = float(h["t"][np.argmin(h["force"])])
             f2[name, e] = dict(
@@ -409,7 +409,7 @@ def reproduce(out, *, points: int = 120, progress: Callable[[str], None] | None 
     for name in ("KK", "TS"):
         lines = []
         for i, e in enumerate((1.0,) + _FIG2_LEVELS):
-            h = traj[("fig2", "elastic")] if e == 1.0 else traj[("fig2", name, e)]
+            h = fig2(traj, name, e)
             lines.append(dict(x=h["t"] * 1e6, y=-h["force"] / 1e3, label=f"e = {e:g}", color=f"C{i}"))
         specs.append(
             dict(
@@ -427,25 +427,14 @@ def reproduce(out, *, points: int = 120, progress: Callable[[str], None] | None 
         note="Particle/particle: assumed 25.4 mm SS spheres; KK/TS damping calibrated to each restitution "
         "level at v0 = 1 m/s (assumptions). Negative values of -F are attractive.",
     )
+    levels = [(n, e) for n in ("KK", "TS") for e in (1.0,) + _FIG2_LEVELS]
     _write_csv(
         out / "data/fig02.csv",
         "Fig. 2: force histories (SI). Assumed sphere properties and KK/TS damping (see report).",
         {
-            "series": sum(([f"{n} e={e:g}"] * 600 for n in ("KK", "TS") for e in (1.0,) + _FIG2_LEVELS), []),
-            "t_s": np.concatenate(
-                [
-                    (traj[("fig2", "elastic")] if e == 1.0 else traj[("fig2", n, e)])["t"]
-                    for n in ("KK", "TS")
-                    for e in (1.0,) + _FIG2_LEVELS
-                ]
-            ),
-            "force_N": np.concatenate(
-                [
-                    (traj[("fig2", "elastic")] if e == 1.0 else traj[("fig2", n, e)])["force"]
-                    for n in ("KK", "TS")
-                    for e in (1.0,) + _FIG2_LEVELS
-                ]
-            ),
+            "series": [f"{n} e={e:g}" for n, e in levels for _ in range(600)],
+            "t_s": np.concatenate([fig2(traj, n, e)["t"] for n, e in levels]),
+            "force_N": np.concatenate([fig2(traj, n, e)["force"] for n, e in levels]),
         },
     )
     fractions = {n: [f2[n, e]["attractive_fraction"] for e in (1.0,) + _FIG2_LEVELS] for n in ("KK", "TS")}
