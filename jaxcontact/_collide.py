@@ -7,8 +7,7 @@ With D = (m*·v0²/K)^(1/(1+α)) and T = D/v0, the overlap ξ = δ/D obeys (EQUA
 
 so every collision of a batch takes about the same number of steps, and absolute tolerances mean
 the same thing for a steel bead and a nylon one. The collision is solved in four chained phases,
-each a `diffrax.diffeqsolve` ended by a `diffrax.Event` whose root finder locates the crossing inside
-the last step:
+each ended by a `diffrax.Event` whose root finder locates the crossing inside the last step:
 
 0. from first touch to the first peak of the repulsive force (or to maximum overlap, if earlier);
 1. on to maximum overlap, ξ' = 0 (skipped when phase 0 already stopped there);
@@ -16,8 +15,10 @@ the last step:
    written smooth in ξ (see `_Scaled.attraction_margin`), so Newton locates it;
 3. through the attractive phase to separation (skipped when there was none).
 
-The state is carried from one phase to the next. A phase that is skipped integrates nothing
-(`t1 = t0`).
+The phases are one `diffrax.diffeqsolve` run four times in a `lax.fori_loop` (so it is compiled
+once), the state carried from one phase to the next; a skipped phase integrates nothing (`t1 = t0`).
+Batches are solved in chunks (`lax.map` over `vmap`-ped chunks), which keeps the arrays of each
+solver step small enough for the CPU's caches.
 """
 
 import diffrax
@@ -148,16 +149,20 @@ class _Scaled(eqx.Module):
         _, rate = jax.jvp(self.force, (y,), (self.vector_field(None, y, None),))
         return rate
 
-    def attraction_margin(self, y):
+    def attraction_margin(self, y, threshold):
         """Positive while the force is repulsive during the rebound, zero when it turns attractive.
 
         With β < α the force -ξ^β·(ξ^(α-β) - Λ|ξ'|^γ) on the way out turns attractive when
         ξ = (Λ|ξ'|^γ)^(1/(α-β)), always before ξ reaches 0 when Λ > 0. Written this way the
-        condition is smooth in ξ, where the force itself is steep near separation.
+        condition is smooth in ξ, where the force itself is steep near separation. `threshold` is
+        `self.attraction_threshold()`, computed once per solve.
         """
-        inverse = 1.0 / (self.alpha - self.beta)
         rebound = jnp.maximum(-y[1], 0.0)
-        return y[0] - power(self.lam, inverse) * power(rebound, self.gamma * inverse)
+        return y[0] - threshold * power(rebound, self.gamma / (self.alpha - self.beta))
+
+    def attraction_threshold(self):
+        """Λ^(1/(α-β)), the constant factor of `attraction_margin`."""
+        return power(self.lam, 1.0 / (self.alpha - self.beta))
 
 
 def _scale(model: AbstractForceModel, contact: Contact, v0):
@@ -171,9 +176,35 @@ def _scale(model: AbstractForceModel, contact: Contact, v0):
     return _Scaled(alpha, beta, gamma, lam), length, length / v0, mass * v0**2 / length
 
 
-def _phase(problem, options, dtype, y0, t0, t1, cond_fn, root_finder):
-    """One event-terminated solve from (t0, y0) towards t1. Returns (t, y, event mask, steps, ok)."""
+def _phase(problem, options, dtype, phase, y0, t0, t1, root_finder):
+    """One event-terminated solve of phase `phase` (traced, 0-3) from (t0, y0) towards t1.
+
+    All four phases share this one `diffeqsolve` (so it is compiled once): the event has two
+    conditions, whose meaning depends on `phase` (see `_solve_scaled`); a condition that does not
+    apply is held at 1 and never crosses zero.
+
+    Returns (t, y, whether each condition fired, accepted steps, whether any fired).
+    """
     rtol, atol, _ = options.tolerances(dtype)
+
+    threshold = problem.attraction_threshold()
+    # `phase` is not batched under `vmap` (it is the `fori_loop` counter), so `switch` evaluates
+    # only the condition of the current phase at each step.
+    conditions = [
+        lambda y: problem.force_rate(y),
+        lambda y: y[1],
+        lambda y: problem.attraction_margin(y, threshold),
+        lambda y: y[0],
+    ]
+
+    def first(t, y, args, **kwargs):
+        del t, args, kwargs
+        return jax.lax.switch(phase, conditions, y)
+
+    def second(t, y, args, **kwargs):
+        del t, args, kwargs
+        return jnp.where(phase == 0, y[1], 1.0)
+
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(problem.vector_field),
         options.solver,
@@ -183,66 +214,76 @@ def _phase(problem, options, dtype, y0, t0, t1, cond_fn, root_finder):
         y0,
         saveat=diffrax.SaveAt(t1=True),
         stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol),
-        event=diffrax.Event(cond_fn, root_finder, direction=False),
+        event=diffrax.Event((first, second), root_finder, direction=False),
         max_steps=options.max_steps,
         adjoint=options.adjoint,
         throw=False,
     )
-    fired = jnp.any(jnp.stack(jtu.tree_leaves(sol.event_mask)))
-    return sol.ts[-1], sol.ys[-1], sol.event_mask, sol.stats["num_steps"], fired
+    mask = jnp.stack(sol.event_mask)
+    return sol.ts[-1], sol.ys[-1], mask, sol.stats["num_steps"], jnp.any(mask)
 
 
 def _solve_scaled(problem: _Scaled, options: SolverOptions, dtype):
-    """The four phases for one dimensionless problem. Returns a dict of dimensionless results."""
+    """The four phases for one dimensionless problem. Returns a dict of dimensionless results.
+
+    0. to the first peak of the repulsive force, or to maximum overlap if that comes first;
+    1. to maximum overlap (skipped if phase 0 ended there);
+    2. to the force turning attractive, or to separation;
+    3. through the attractive phase to separation (skipped if there was none).
+
+    The phases run in a `lax.fori_loop` over one compiled solve; a skipped phase integrates from
+    t to t.
+    """
     _, _, root_tol = options.tolerances(dtype)
     newton = optx.Newton(rtol=root_tol, atol=root_tol)
     t_max = jnp.asarray(options.max_scaled_time, dtype)
     zero = jnp.zeros((), dtype)
     y_start = jnp.array([0.0, 1.0], dtype)
 
-    def at_peak(t, y, args, **kwargs):
-        return problem.force_rate(y)
+    def run(phase, state):
+        t, y, go, ts, ys, fired, steps, at_max = state
+        t_end = jnp.where(go, t_max, t)
+        t_new, y_new, mask, n, hit = _phase(problem, options, dtype, phase, y, t, t_end, newton)
+        hit = hit & go
+        # Whether the next phase runs, and from where.
+        skip_next = jnp.where(phase == 0, mask[1] | (y_new[1] <= 0), False)
+        attracted = hit & (y_new[0] > 0)
+        go_next = jnp.select(
+            [phase == 0, phase == 1, phase == 2],
+            [hit & ~skip_next, hit | at_max, attracted],
+            False,
+        )
+        at_max = jnp.where(phase == 0, hit & skip_next, at_max)
+        t_new = jnp.where(go, t_new, t)
+        y_new = jnp.where(go, y_new, y)
+        return (
+            t_new,
+            y_new,
+            go_next,
+            ts.at[phase].set(t_new),
+            ys.at[phase].set(y_new),
+            fired.at[phase].set(hit),
+            steps + jnp.where(go, n, 0),
+            at_max,
+        )
 
-    def at_max_overlap(t, y, args, **kwargs):
-        return y[1]
-
-    def at_attraction(t, y, args, **kwargs):
-        return problem.attraction_margin(y)
-
-    def at_separation(t, y, args, **kwargs):
-        return y[0]
-
-    # 0. To the first peak of the repulsive force, or to maximum overlap if that comes first.
-    t0, y0, mask0, n0, fired0 = _phase(
-        problem, options, dtype, y_start, zero, t_max, (at_peak, at_max_overlap), newton
+    init = (
+        zero,
+        y_start,
+        jnp.array(True),
+        jnp.zeros(4, dtype),
+        jnp.zeros((4, 2), dtype),
+        jnp.zeros(4, bool),
+        jnp.zeros((), jnp.int32),
+        jnp.array(False),
     )
-    # 1. To maximum overlap.
-    skip1 = mask0[1] | ~fired0 | (y0[1] <= 0)
-    t1, y1, _, n1, fired1 = _phase(
-        problem, options, dtype, y0, t0, jnp.where(skip1, t0, t_max), at_max_overlap, newton
-    )
-    compressed = jnp.where(skip1, fired0, fired1)
-    t1 = jnp.where(skip1, t0, t1)
-    y1 = jnp.where(skip1, y0, y1)
-    # 2. To the force turning attractive, or to separation.
-    t2, y2, _, n2, fired2 = _phase(
-        problem,
-        options,
-        dtype,
-        y1,
-        t1,
-        jnp.where(compressed, t_max, t1),
-        at_attraction,
-        newton,
-    )
-    fired2 = fired2 & compressed
+    _, _, _, ts, ys, fired, steps, at_max = jax.lax.fori_loop(0, 4, run, init)
+    compressed = fired[1] | at_max
+    y0, y1, y2, y3 = ys
+    fired2 = fired[2] & compressed
     attracted = fired2 & (y2[0] > 0)
-    # 3. Through the attractive phase, to separation.
-    t3, y3, _, n3, fired3 = _phase(
-        problem, options, dtype, y2, t2, jnp.where(attracted, t_max, t2), at_separation, newton
-    )
-    separated = (fired2 & ~attracted) | (attracted & fired3)
-    t_end = jnp.where(attracted, t3, t2)
+    separated = (fired2 & ~attracted) | (attracted & fired[3])
+    t_end = jnp.where(attracted, ts[3], ts[2])
     u_end = jnp.where(attracted, y3[1], y2[1])
     # The state at the end of the repulsive phase (or of the budget, if it never ended).
     u_rep = y2[1]
@@ -251,13 +292,13 @@ def _solve_scaled(problem: _Scaled, options: SolverOptions, dtype):
         restitution=jnp.where(separated, -u_end, 0.0),
         restitution_no_attraction=jnp.where(fired2, -u_rep, 0.0),
         contact_time=t_end,
-        repulsive_time=jnp.where(fired2, t2, t_end),
+        repulsive_time=jnp.where(fired2, ts[2], t_end),
         max_overlap=y1[0],
         max_force=jnp.max(forces),
         impulse_repulsive=1.0 - u_rep,
         impulse_attractive=jnp.where(attracted, u_end - u_rep, 0.0),
         separated=separated,
-        num_steps=n0 + n1 + n2 + n3,
+        num_steps=steps,
         t_end=t_end,
     )
 
@@ -280,26 +321,37 @@ def _collide_one(model, contact, v0, options):
     )
 
 
-def _collide_local(model, contact, v0, options, chunk_size):
-    """All collisions of a flat `v0`: one vmap, or `lax.map` over chunks of `chunk_size` (whose
-    working memory is that of one chunk)."""
-    one = lambda v: _collide_one(model, contact, v, options)  # noqa: E731
-    if chunk_size is None:
-        return jax.vmap(one)(v0)
-    return jax.lax.map(one, v0, batch_size=chunk_size)
+AUTO_CHUNK = 128  # velocities per vmapped chunk when `chunk_size` is not given (see benchmarks/)
+
+
+def _layout(n: int, chunk_size: int | None, devices: int) -> tuple[int, int]:
+    """(chunks per device, chunk width) for `n` velocities: as few chunks of at most `chunk_size`
+    (default `AUTO_CHUNK`) as cover each device's share, of equal width, so padding is small."""
+    share = max(-(-n // devices), 1)
+    width = min(share, chunk_size or AUTO_CHUNK)
+    chunks = -(-share // width)
+    return chunks, -(-share // chunks)
 
 
 @eqx.filter_jit
-def _collide_flat(model, contact, v0, options, chunk_size, mesh):
+def _collide_flat(model, contact, v0, options, layout, mesh):
+    """All collisions of a flat `v0`, laid out as (devices, chunks, width) (`v0` is padded to that
+    size): each device runs `lax.map` over its chunks, each chunk one `vmap` (one compiled body,
+    working memory that of one chunk)."""
+    devices = 1 if mesh is None else mesh.size
+    v0 = v0.reshape(devices, *layout)
+    one = jax.vmap(lambda v: _collide_one(model, contact, v, options))
+    local = jax.vmap(lambda chunks: jax.lax.map(one, chunks))
     if mesh is None:
-        return _collide_local(model, contact, v0, options, chunk_size)
-    # GSPMD partitions the vmapped solve along the batch: each device solves its share (the loop
-    # conditions are combined across devices). (`jax.shard_map` would avoid that, but lineax's
-    # structure checks in the event root finder fail inside it, with jax 0.10 / lineax 0.1.)
-    sharding = NamedSharding(mesh, PartitionSpec(mesh.axis_names[0]))
-    v0 = jax.lax.with_sharding_constraint(v0, sharding)
-    out = _collide_local(model, contact, v0, options, chunk_size)
-    return jax.lax.with_sharding_constraint(out, sharding)
+        out = local(v0)
+    else:
+        # GSPMD partitions the leading axis: each device solves its own chunks (the loop
+        # conditions are combined across devices). (`jax.shard_map` would avoid that, but lineax's
+        # structure checks in the event root finder fail inside it, with jax 0.10 / lineax 0.1.)
+        sharding = NamedSharding(mesh, PartitionSpec(mesh.axis_names[0]))
+        out = local(jax.lax.with_sharding_constraint(v0, sharding))
+        out = jax.lax.with_sharding_constraint(out, sharding)
+    return jtu.tree_map(lambda x: x.reshape(-1), out)
 
 
 def batch_mesh(devices=None) -> Mesh:
@@ -329,10 +381,11 @@ def _check_batching(chunk_size, mesh):
         )
 
 
-def _pad(flat, multiple):
-    """`flat` padded with copies of its last element to a multiple of `multiple`; and the pad size."""
-    pad = (-flat.shape[0]) % multiple
-    return (jnp.concatenate([flat, jnp.repeat(flat[-1:], pad)]) if pad else flat), pad
+def _pad(flat, size):
+    """`flat` padded with copies of its last element to length `size`; and the pad size."""
+    pad = size - flat.shape[0]
+    fill = flat[-1:] if flat.shape[0] else jnp.ones(1, flat.dtype)
+    return (jnp.concatenate([flat, jnp.repeat(fill, pad)]) if pad else flat), pad
 
 
 def _prepare(model, contact, v0):
@@ -375,13 +428,14 @@ def collide(
     - `model`: a force model, e.g. [`NonNewtonianDashpot`][] (its parameters in SI units).
     - `contact`: the [`Contact`][] (m* in kg, R* in m, E* in Pa).
     - `v0`: the impact (approach) velocities, in m/s, > 0; any shape.
-    - `chunk_size`: if given, the velocities are solved `chunk_size` at a time (`jax.lax.map`
-        with `batch_size`), so working memory stays bounded for millions of velocities; the
-        results agree to rounding (about 1e-14).
+    - `chunk_size`: the velocities are solved at most `chunk_size` at a time (`jax.lax.map` over
+        `vmap`-ped chunks of equal width; default 128). Working memory is that of one chunk, so it
+        stays bounded for millions of velocities, and small chunks run faster on a CPU (their
+        arrays stay in cache). Results do not depend on it beyond rounding (about 1e-14).
     - `mesh`: a one-axis `jax.sharding.Mesh` (e.g. [`batch_mesh`][]`()`) to split the velocities
-        over its devices (GSPMD partitions the vmapped solve; each device solves its share, with
-        `chunk_size` if given). The batch is padded to a multiple of the device count. Results agree with the
-        unsplit call to about 1e-11 relative (XLA compiles the partitioned program differently).
+        over its devices (GSPMD partitions the batch; each device solves its share, chunk by
+        chunk). Results agree with the unsplit call to about 1e-11 relative (XLA compiles the
+        partitioned program differently).
     - `**solver_options`: fields of [`SolverOptions`][] (`rtol`, `atol`, `solver`, `adjoint`,
         `max_steps`, `max_scaled_time`).
 
@@ -397,8 +451,10 @@ def collide(
     _check_batching(chunk_size, mesh)
     options = SolverOptions(**solver_options)
     model, contact, v0 = _prepare(model, contact, v0)
-    flat, pad = _pad(v0.reshape(-1), 1 if mesh is None else mesh.size)
-    out = _collide_flat(model, contact, flat, options, chunk_size, mesh)
+    devices = 1 if mesh is None else mesh.size
+    layout = _layout(v0.size, chunk_size, devices)
+    flat, pad = _pad(v0.reshape(-1), devices * layout[0] * layout[1])
+    out = _collide_flat(model, contact, flat, options, layout, mesh)
     return jtu.tree_map(lambda x: x[: x.shape[0] - pad].reshape(v0.shape), out)
 
 
