@@ -1,101 +1,234 @@
-"""Time `jc.calibrate` on a 12-point fit (SS on the SS plate, restitution generated from Table 3 with
-noise σ = 0.005: not measurements), per method: the first call (compile + fit), then the median of 5
-fits of fresh noise draws, from `jc.starting_model`. Then all eleven Table 3 materials in one
-`jc.calibrate_batch` call, and last single fits from the far start mu = 1e4, n = 1. Prints its figures.
+"""Calibration against the scipy route (issue 5, item 5), and the costs of single fits.
 
-Run: `.venv/bin/python benchmarks/calibration_timing.py`.
+The data are generated from Table 3 (not measurements): for each of the eleven Table 3 materials on
+the SS plate, restitution at 12 velocities over 0.8-2.6 m/s from the paper's fitted (μ, n), plus
+noise σ = 0.005 (seed 0). Every fit starts from `jc.starting_model` (the data-driven start that
+`jaxcontact fit` uses) and fits (log μ, n).
+
+1. jaxcontact: all eleven in one `jc.calibrate_batch` call (LM, and optax L-BFGS): the first call
+   (compile + fit) and the median of 5 further calls on the same data.
+2. scipy: `scipy.optimize.least_squares` (trust-region reflective, 2-point finite differences) over
+   `solve_ivp` (DOP853, terminal event at separation, rtol 1e-10 so that finite differences of the
+   solves are meaningful), one material after another: the median of 5 runs of all eleven.
+3. The ratio, and how far apart the two sets of fitted parameters are.
+4. Single 12-point fits (`jc.calibrate`, SS): first call and the median of 5 fresh noise draws.
+5. The same batch split over 2 forced CPU devices (`mesh=jc.batch_mesh()`), in a subprocess.
+
+Prints its figures and appends them, with the machine, to `benchmarks/RESULTS.md`.
+Run: `.venv/bin/python benchmarks/calibration_timing.py` (or `make bench`).
 """
 
+import datetime
+import json
+import math
+import os
+import pathlib
 import platform
 import statistics
+import subprocess
+import sys
+import textwrap
 import time
 
 import jax
 
 jax.config.update("jax_enable_x64", True)
 import numpy as np  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
+from scipy.optimize import least_squares  # noqa: E402
 
 import jaxcontact as jc  # noqa: E402
 
+REPEATS = 5
+SIGMA = 0.005
+RESULTS = pathlib.Path(__file__).parent / "RESULTS.md"
 
-def _report_failure(what, exc):
-    # Known bug (issue 6): a trial point can make the event-time JVP non-finite, and lineax then
-    # raises from inside jit. Print it rather than hide it.
-    print(f"{what}: FAILED with {type(exc).__name__}: {str(exc).splitlines()[0]}")
+
+def generated_from_table3():
+    """(contacts, v0, restitution by material): generated from Table 3 with σ = 0.005 noise."""
+    mats, params = jc.materials(), jc.particle_wall_parameters()
+    v0 = np.linspace(0.8, 2.6, 12)
+    contacts = {a: jc.Contact.sphere_wall(s, mats["SS"]) for a, s in mats.items()}
+    rng = np.random.default_rng(0)
+    data = {}
+    for a in mats:
+        clean = np.asarray(jc.collide(params[a].model(), contacts[a], v0, rtol=1e-12, atol=1e-14).restitution)
+        data[a] = np.clip(clean + SIGMA * rng.standard_normal(v0.size), 0.0, 1.0)
+    return contacts, v0, data
+
+
+def _scipy_restitution(contact, mu, n, v0):
+    """e at one velocity by `solve_ivp` (DOP853, rtol 1e-10) with a terminal event at δ = 0."""
+    mass, stiffness = float(contact.mass), float(contact.hertz_stiffness)
+    damping = 4.0 * math.pi * mu
+
+    def rhs(t, y):
+        d = max(y[0], 0.0)
+        return [y[1], -(stiffness * d**1.5 + damping * d * math.copysign(abs(y[1]) ** n, y[1])) / mass]
+
+    def separation(t, y):
+        return y[0]
+
+    separation.terminal, separation.direction = True, -1
+    scale = (mass * v0**2 / stiffness) ** 0.4
+    sol = solve_ivp(
+        rhs,
+        (0.0, 100 * scale / v0),
+        [0.0, v0],
+        method="DOP853",
+        rtol=1e-10,
+        atol=[1e-12 * scale, 1e-12 * v0],
+        events=separation,
+    )
+    return -sol.y_events[0][0][1] / v0 if sol.y_events[0].size else 0.0
+
+
+def _scipy_fit(contact, v0, e, start):
+    def residuals(theta):
+        mu, n = math.exp(theta[0]), theta[1]
+        model = [_scipy_restitution(contact, mu, n, v) for v in v0]
+        return (np.array(model) - e) / SIGMA
+
+    return least_squares(residuals, [math.log(start.mu), start.n], x_scale=[1.0, 0.1])
 
 
 def main():
-    mats = jc.materials()
-    params = jc.particle_wall_parameters()
-    v0 = np.linspace(0.8, 2.6, 12)
-    contacts = {a: jc.Contact.sphere_wall(s, mats["SS"]) for a, s in mats.items()}
-    clean = {a: np.asarray(jc.collide(params[a].model(), contacts[a], v0).restitution) for a in mats}
-    rng = np.random.default_rng(0)
-    noisy = lambda a: np.clip(clean[a] + 0.005 * rng.standard_normal(12), 0, 1)  # noqa: E731
-    sigma = np.full(12, 0.005)
-    # The data-driven start that `jaxcontact fit` uses; the far start (1e4, 1) is tried at the end.
-    start = jc.starting_model(jc.NonNewtonianDashpot, contacts["SS"], v0, clean["SS"])
-    print(f"machine: {platform.processor() or platform.machine()}, {jax.devices()[0].platform}, float64")
-    for method in ("lm", "optax"):
-        try:
-            _single(method, start, contacts, v0, noisy, sigma)
-        except Exception as exc:  # noqa: BLE001
-            _report_failure(f"{method} one 12-point fit", exc)
-    abbrs = list(mats)
-    for method in ("lm", "optax"):
-        try:
-            _batch(method, start, contacts, abbrs, v0, noisy, sigma)
-        except Exception as exc:  # noqa: BLE001
-            _report_failure(f"{method} 11-material batch", exc)
-    far = jc.NonNewtonianDashpot(1e4, 1.0)
-    for method in ("lm", "optax"):
-        try:
-            cal = jc.calibrate(far, contacts["SS"], v0, noisy("SS"), sigma=sigma, method=method)
-            print(f"{method:5s} from mu = 1e4, n = 1: converged {bool(cal.converged)}")
-        except Exception as exc:  # noqa: BLE001
-            _report_failure(f"{method} from mu = 1e4, n = 1", exc)
+    lines = []
 
+    def say(text):
+        print(text, flush=True)
+        lines.append(text)
 
-def _single(method, start, contacts, v0, noisy, sigma):
-    if True:
+    machine = f"{platform.machine()} {platform.processor() or ''}, {os.cpu_count()} cores".replace(" ,", ",")
+    say(f"machine: {machine}; {jax.device_count()} {jax.default_backend()} device(s); jax {jax.__version__}")
+    say("data: generated from Table 3 (11 materials on SS, 12 points over 0.8-2.6 m/s, noise σ = 0.005)")
+    contacts, v0, data = generated_from_table3()
+    abbrs = list(data)
+    starts = [jc.starting_model(jc.NonNewtonianDashpot, contacts[a], v0, data[a]) for a in abbrs]
+    batch = (starts, [contacts[a] for a in abbrs], [v0] * len(abbrs), [data[a] for a in abbrs])
+    sigma = [np.full(v0.size, SIGMA)] * len(abbrs)
+
+    # 1. jaxcontact, all eleven in one call
+    ours = {}
+    for method in ("lm", "optax"):
+        fit = lambda method=method: jc.calibrate_batch(*batch, sigma=sigma, method=method)  # noqa: E731
         t = time.perf_counter()
-        cal = jc.calibrate(start, contacts["SS"], v0, noisy("SS"), sigma=sigma, method=method)
-        jax.block_until_ready(cal.params)
-        first = time.perf_counter() - t
-        runs, iters = [], []
-        for _ in range(5):
-            t = time.perf_counter()
-            cal = jc.calibrate(start, contacts["SS"], v0, noisy("SS"), sigma=sigma, method=method)
-            jax.block_until_ready(cal.params)
-            runs.append(time.perf_counter() - t)
-            iters.append(int(cal.num_steps))
-        fit = statistics.median(runs)
-        print(
-            f"{method:5s} one 12-point fit: first call {first:.1f} s (compile ~ {first - fit:.1f} s), "
-            f"then median {fit * 1e3:.0f} ms over 5 fits ({statistics.median(iters)} iterations), "
-            f"converged {bool(cal.converged)}"
-        )
-
-
-def _batch(method, start, contacts, abbrs, v0, noisy, sigma):
-    if True:
-        args = ([contacts[a] for a in abbrs], [v0] * len(abbrs))
-        t = time.perf_counter()
-        cal = jc.calibrate_batch(start, *args, [noisy(a) for a in abbrs], sigma=[sigma] * 11, method=method)
-        jax.block_until_ready(cal.params)
+        cal = jax.block_until_ready(fit())
         first = time.perf_counter() - t
         runs = []
-        for _ in range(5):
+        for _ in range(REPEATS):
             t = time.perf_counter()
-            cal = jc.calibrate_batch(
-                start, *args, [noisy(a) for a in abbrs], sigma=[sigma] * 11, method=method
-            )
-            jax.block_until_ready(cal.params)
+            jax.block_until_ready(fit().params)
             runs.append(time.perf_counter() - t)
-        print(
-            f"{method:5s} all 11 materials in one batched call: first {first:.1f} s, then median "
-            f"{statistics.median(runs):.2f} s; converged {int(np.sum(cal.converged))}/11"
+        ours[method] = (first, statistics.median(runs), cal)
+        say(
+            f"1. jaxcontact calibrate_batch ({method}), 11 materials: first call {first:.1f} s, then median "
+            f"{statistics.median(runs):.2f} s; converged {int(np.sum(cal.converged))}/11, "
+            f"iterations median {int(np.median(cal.num_steps))}, max {int(np.max(cal.num_steps))}"
         )
+
+    # 2. scipy, one material after another
+    runs = []
+    for _ in range(REPEATS):
+        t = time.perf_counter()
+        fits = [_scipy_fit(contacts[a], v0, data[a], s) for a, s in zip(abbrs, starts, strict=True)]
+        runs.append(time.perf_counter() - t)
+    scipy_time = statistics.median(runs)
+    say(
+        f"2. scipy least_squares over solve_ivp (DOP853, rtol 1e-10), 11 materials one after another: "
+        f"median {scipy_time:.1f} s; succeeded {sum(f.success for f in fits)}/11, "
+        f"residual evaluations median {int(np.median([f.nfev for f in fits]))} (each 12 solves, "
+        f"plus 2 x 12 for each finite-difference Jacobian)"
+    )
+
+    # 3. ratios and agreement
+    cal = ours["lm"][2]
+    theta = np.asarray(cal.params)
+    scipy_theta = np.array([f.x for f in fits])
+    se = np.asarray(cal.standard_errors)
+    gap = np.max(np.abs(theta - scipy_theta) / se)
+    for method, (first, steady, _) in ours.items():
+        say(
+            f"3. {method}: {scipy_time / steady:.0f}x faster than scipy in steady state, "
+            f"{scipy_time / first:.1f}x including the compile"
+        )
+    say(f"   fitted (log μ, n), ours (LM) against scipy: at most {gap:.2g} standard errors apart")
+
+    # 4. single fits
+    rng = np.random.default_rng(1)
+    clean = np.asarray(
+        jc.collide(jc.particle_wall_parameters()["SS"].model(), contacts["SS"], v0).restitution
+    )
+    for method in ("lm", "optax"):
+        fit = lambda method=method: jc.calibrate(  # noqa: E731
+            starts[abbrs.index("SS")],
+            contacts["SS"],
+            v0,
+            np.clip(clean + SIGMA * rng.standard_normal(v0.size), 0, 1),
+            sigma=sigma[0],
+            method=method,
+        )
+        t = time.perf_counter()
+        jax.block_until_ready(fit().params)
+        first = time.perf_counter() - t
+        runs, iters = [], []
+        for _ in range(REPEATS):
+            t = time.perf_counter()
+            one = fit()
+            jax.block_until_ready(one.params)
+            runs.append(time.perf_counter() - t)
+            iters.append(int(one.num_steps))
+        say(
+            f"4. one 12-point fit (SS, {method}): first call {first:.1f} s, then median "
+            f"{statistics.median(runs) * 1e3:.0f} ms over {REPEATS} noise draws "
+            f"({statistics.median(iters)} iterations)"
+        )
+
+    # 5. the batch over 2 forced CPU devices
+    code = textwrap.dedent(
+        f"""
+        import json, statistics, sys, time
+        sys.path.insert(0, {str(pathlib.Path(__file__).parent)!r})
+        import jax
+        jax.config.update("jax_enable_x64", True)
+        import numpy as np
+        import jaxcontact as jc
+        from calibration_timing import generated_from_table3
+
+        contacts, v0, data = generated_from_table3()
+        abbrs = list(data)
+        starts = [jc.starting_model(jc.NonNewtonianDashpot, contacts[a], v0, data[a]) for a in abbrs]
+        batch = (starts, [contacts[a] for a in abbrs], [v0] * 11, [data[a] for a in abbrs])
+        sigma = [np.full(12, {SIGMA})] * 11
+        result = {{}}
+        for name, kw in (("one", {{}}), ("mesh", dict(mesh=jc.batch_mesh()))):
+            cal = jax.block_until_ready(jc.calibrate_batch(*batch, sigma=sigma, method="lm", **kw))
+            runs = []
+            for _ in range({REPEATS}):
+                t = time.perf_counter()
+                jax.block_until_ready(jc.calibrate_batch(*batch, sigma=sigma, method="lm", **kw).params)
+                runs.append(time.perf_counter() - t)
+            result[name] = statistics.median(runs)
+            result[name + "_theta"] = np.asarray(cal.params).tolist()
+        print(json.dumps(result))
+        """
+    )
+    env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=2")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    if proc.returncode == 0:
+        r = json.loads(proc.stdout.strip().splitlines()[-1])
+        diff = float(np.max(np.abs(np.array(r["mesh_theta"]) - np.array(r["one_theta"]))))
+        say(
+            f"5. LM batch over 2 forced CPU devices: {r['mesh']:.2f} s against {r['one']:.2f} s on one "
+            f"(median of {REPEATS}) = {r['one'] / r['mesh']:.2f}x; parameters differ by at most {diff:.1e}"
+        )
+    else:
+        say(f"5. LM batch over 2 forced CPU devices: failed: {proc.stderr.strip().splitlines()[-1]}")
+
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    with RESULTS.open("a", encoding="utf-8") as f:
+        f.write(f"\n## calibration_timing.py, {stamp}\n\n```\n" + "\n".join(lines) + "\n```\n")
+    print(f"appended to {RESULTS}")
 
 
 if __name__ == "__main__":

@@ -1,19 +1,28 @@
-"""Collide throughput against the scipy route a user would write (issue 5, items 1, 2 and 6, and the
-2-device split). NonNewtonianDashpot, SS sphere on the SS plate (Table 3), velocities over 0.05-3 m/s.
+"""Collide throughput, gradients and scale against the scipy route a user would write (issue 5,
+items 1-4 and 6, and the 2-device split). NonNewtonianDashpot, SS sphere on the SS plate (Table 3),
+velocities over 0.05-3 m/s.
 
-1. `jc.collide` on 10^4 velocities: compile, steady-state median of 5, µs per collision, solver steps,
-   vector-field evaluations (Dopri5: 6 per accepted step, FSAL), max restitution error against a tight
-   solve (rtol 1e-12).
+1. `jc.collide` on 10^4 velocities at the default options: compile, steady-state median of 5, µs per
+   collision, solver steps, vector-field evaluations (Dopri5: 6 per accepted step, FSAL), max
+   restitution error against a tight solve (rtol 1e-12). Then the loosest rtol of a ladder whose max
+   error is ≤ 1e-7 (the target's accuracy), the chunk-width ladder, and a floor: one event-terminated
+   solve to separation with the same vector field (restitution only, no phases).
 2. scipy `solve_ivp` with a terminal event in a Python loop over 300 of the same velocities, DOP853 and
-   LSODA, at the loosest rtol from a ladder whose max restitution error is no worse than (1)'s.
-3. float32 against float64: speed and restitution error.
-4. The same 10^4 split over 2 forced CPU devices (`mesh=jc.batch_mesh()`), in a subprocess.
+   LSODA, at the loosest rtol of a ladder whose max error is no worse than (1)'s at ≤ 1e-7; with the
+   right-hand-side evaluations per collision.
+3. Gradients of the 10^4 restitutions with respect to (log μ, n): `jax.jacfwd` (ForwardMode) and
+   `jax.grad` of their sum (RecursiveCheckpointAdjoint), compile and steady state, against (1).
+4. Millions: 10^4, 10^5, 10^6 velocities and a 100 × 10^4 (μ, v0) grid, each in a fresh process: time
+   and peak RSS.
+6. float32 against float64: speed and restitution error (a process without x64).
+7. The same 10^4 split over 2 forced CPU devices (`mesh=jc.batch_mesh()`), in a subprocess.
 
 Prints its figures and appends them, with the machine, to `benchmarks/RESULTS.md`.
 Run: `.venv/bin/python benchmarks/collide_timing.py` (or `make bench`).
 """
 
 import datetime
+import json
 import math
 import os
 import pathlib
@@ -27,16 +36,29 @@ import time
 import jax
 
 jax.config.update("jax_enable_x64", True)
+import diffrax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
+import optimistix as optx  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
 import jaxcontact as jc  # noqa: E402
+from jaxcontact._collide import _scale  # noqa: E402
 
 N = 10_000
 N_SCIPY = 300
 REPEATS = 5
+TARGET_ERROR = 1e-7
 RESULTS = pathlib.Path(__file__).parent / "RESULTS.md"
+SETUP = """
+import jax
+jax.config.update("jax_enable_x64", True)
+import jax.numpy as jnp
+import jaxcontact as jc
+m = jc.materials()
+contact = jc.Contact.sphere_wall(m["SS"], m["SS"])
+model = jc.particle_wall_parameters()["SS"].model()
+"""
 
 
 def _setup():
@@ -47,6 +69,7 @@ def _setup():
 
 
 def _time(fn, repeats=REPEATS):
+    """The median wall time of `repeats` calls of `fn`, in s."""
     runs = []
     for _ in range(repeats):
         t = time.perf_counter()
@@ -55,7 +78,18 @@ def _time(fn, repeats=REPEATS):
     return statistics.median(runs)
 
 
+def _first_and_steady(fn, *args):
+    """(first call, median steady call) of `fn(*args)` and of `fn` at slightly moved arguments."""
+    t = time.perf_counter()
+    out = jax.block_until_ready(fn(*args))
+    first = time.perf_counter() - t
+    moved = [a * (1 + 1e-9) for a in args]
+    return out, first, _time(lambda: fn(*moved))
+
+
 def _scipy_restitution(mass, stiffness, damping, n, v0, method, rtol):
+    """(e, right-hand-side evaluations) of one collision by `solve_ivp` with a terminal event."""
+
     def rhs(t, y):
         d = max(y[0], 0.0)
         return [y[1], -(stiffness * d**1.5 + damping * d * math.copysign(abs(y[1]) ** n, y[1])) / mass]
@@ -74,7 +108,49 @@ def _scipy_restitution(mass, stiffness, damping, n, v0, method, rtol):
         atol=[rtol * 1e-2 * scale, rtol * 1e-2 * v0],
         events=separation,
     )
-    return -sol.y_events[0][0][1] / v0
+    return -sol.y_events[0][0][1] / v0, sol.nfev
+
+
+def _floor(model, contact, rtol):
+    """The cheapest event-terminated diffrax solve of the same problem: one solve to separation,
+    restitution only (no phases, so no peak force, repulsive time or impulses)."""
+
+    def one(v):
+        problem, _, _, _ = _scale(model, contact, v)
+
+        def cond(t, y, args, **kwargs):
+            return y[0]
+
+        sol = diffrax.diffeqsolve(
+            diffrax.ODETerm(problem.vector_field),
+            diffrax.Dopri5(),
+            0.0,
+            1e3,
+            None,
+            jnp.array([0.0, 1.0]),
+            saveat=diffrax.SaveAt(t1=True),
+            stepsize_controller=diffrax.PIDController(rtol=rtol, atol=rtol * 1e-2),
+            event=diffrax.Event(cond, optx.Newton(rtol=1e-12, atol=1e-12), direction=False),
+            max_steps=512,
+            throw=False,
+        )
+        return -sol.ys[-1, 1], sol.stats["num_steps"]
+
+    return jax.jit(lambda v: jax.lax.map(jax.vmap(one), v.reshape(-1, 100)))
+
+
+def _subprocess(code, *args, env=None):
+    """Run `code` in a fresh Python with `args`; (its last stdout line parsed as JSON, None), or
+    (None, the last line of its error)."""
+    proc = subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code), *map(str, args)],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+    if proc.returncode != 0:
+        return None, (proc.stderr.strip().splitlines() or ["no output"])[-1]
+    return json.loads(proc.stdout.strip().splitlines()[-1]), None
 
 
 def main():
@@ -87,57 +163,155 @@ def main():
     contact, model, v0 = _setup()
     machine = f"{platform.machine()} {platform.processor() or ''}, {os.cpu_count()} cores".replace(" ,", ",")
     say(f"machine: {machine}; {jax.device_count()} {jax.default_backend()} device(s); jax {jax.__version__}")
-
-    # 1. collide
     x = jnp.asarray(v0)
-    t = time.perf_counter()
-    out = jax.block_until_ready(jc.collide(model, contact, x))
-    first = time.perf_counter() - t
-    steady = _time(lambda: jc.collide(model, contact, x * (1 + 1e-9)))
+    tight = np.asarray(jc.collide(model, contact, x, rtol=1e-12, atol=1e-14, max_steps=4096).restitution)
+
+    # 1. collide at the default options, then at the target accuracy
+    collide = lambda v, **kw: jc.collide(model, contact, v, **kw)  # noqa: E731
+    out, first, steady = _first_and_steady(collide, x)
     per = steady / N * 1e6
-    tight = jc.collide(model, contact, x, rtol=1e-12, atol=1e-14, max_steps=4096)
-    err64 = float(np.max(np.abs(np.asarray(out.restitution) - np.asarray(tight.restitution))))
+    err = float(np.max(np.abs(np.asarray(out.restitution) - tight)))
     steps = np.asarray(out.num_steps)
-    say(f"1. collide, 10^4 velocities: first call {first:.2f} s (compile ≈ {first - steady:.2f} s)")
+    say(f"1. collide, 10^4 velocities, defaults (rtol 1e-8, chunks of {jc._collide.AUTO_CHUNK}):")
+    say(f"   first call {first:.2f} s (compile ≈ {first - steady:.2f} s)")
     say(f"   steady state, median of {REPEATS}: {steady:.3f} s = {per:.1f} µs per collision")
     say(
-        f"   solver steps per collision: mean {steps.mean():.1f}, max {steps.max()}; "
-        f"vector-field evaluations ≈ {6 * steps.mean():.0f} per collision (6 per step)"
+        f"   solver steps per collision: mean {steps.mean():.1f}, max {steps.max()}; vector-field "
+        f"evaluations ≈ {6 * steps.mean():.0f} per collision; {per / (6 * steps.mean()) * 1e3:.0f} ns each"
     )
-    say(f"   max |e - e_tight| = {err64:.1e}")
+    say(f"   max |e - e_tight| = {err:.1e}")
+    matched = None
+    for rtol in (1e-8, 5e-9, 2e-9, 1e-9, 5e-10, 2e-10):
+        kw = dict(rtol=rtol, atol=rtol * 1e-2)
+        o = jc.collide(model, contact, x, **kw)
+        e = float(np.max(np.abs(np.asarray(o.restitution) - tight)))
+        if e <= TARGET_ERROR:
+            t = _time(lambda kw=kw: collide(x * (1 + 1e-9), **kw))
+            matched = dict(rtol=rtol, err=e, per=t / N * 1e6, evals=6 * float(np.mean(o.num_steps)))
+            break
+    if matched is None:
+        say(f"   no rtol down to 2e-10 reached max error {TARGET_ERROR:g}")
+        matched = dict(rtol=1e-8, err=err, per=per, evals=6 * float(steps.mean()))
+    else:
+        say(
+            f"   at max error ≤ {TARGET_ERROR:g}: rtol {matched['rtol']:g} (error {matched['err']:.1e}), "
+            f"{matched['per']:.1f} µs per collision, {matched['evals']:.0f} evaluations per collision"
+        )
+    for chunk in (32, 128, 512, N):
+        t = _time(lambda chunk=chunk: collide(x * (1 + 1e-9), chunk_size=chunk), repeats=3)
+        say(f"   chunk_size {chunk:>5}: {t / N * 1e6:.1f} µs per collision (median of 3)")
+    floor = _floor(model, contact, matched["rtol"])
+    (e_floor, n_floor), first_floor, t_floor = _first_and_steady(floor, x)
+    say(
+        f"   floor, one solve to separation (restitution only) at rtol {matched['rtol']:g}: "
+        f"{t_floor / N * 1e6:.1f} µs per collision, {6 * float(np.mean(n_floor)):.0f} evaluations, "
+        f"error {float(np.max(np.abs(np.asarray(e_floor).reshape(-1) - tight))):.1e}, "
+        f"compile ≈ {first_floor - t_floor:.2f} s"
+    )
 
-    # 2. scipy at matched error
+    # 2. scipy at the error of (1) at ≤ 1e-7
     sample = v0[:: N // N_SCIPY][:N_SCIPY]
-    ref = np.asarray(tight.restitution)[:: N // N_SCIPY][:N_SCIPY]
+    ref = tight[:: N // N_SCIPY][:N_SCIPY]
     mass, stiffness = float(contact.mass), float(contact.hertz_stiffness)
     damping = float(model.damping_coefficient(contact))
     for method in ("DOP853", "LSODA"):
         chosen = None
-        for rtol in (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
-            e = np.array(
-                [_scipy_restitution(mass, stiffness, damping, model.n, v, method, rtol) for v in sample[::10]]
-            )
-            if np.max(np.abs(e - ref[::10])) <= err64:
+        for rtol in (1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
+            e = [
+                _scipy_restitution(mass, stiffness, damping, model.n, v, method, rtol)[0]
+                for v in sample[::10]
+            ]
+            if np.max(np.abs(np.array(e) - ref[::10])) <= matched["err"]:
                 chosen = rtol
                 break
         if chosen is None:
             say(f"2. scipy {method}: no rtol down to 1e-12 reached the error of (1)")
             continue
         t = time.perf_counter()
-        e = np.array(
-            [_scipy_restitution(mass, stiffness, damping, model.n, v, method, chosen) for v in sample]
-        )
-        dt = time.perf_counter() - t
-        scipy_per = dt / N_SCIPY * 1e6
+        res = [_scipy_restitution(mass, stiffness, damping, model.n, v, method, chosen) for v in sample]
+        scipy_per = (time.perf_counter() - t) / N_SCIPY * 1e6
+        e, nfev = np.array([r[0] for r in res]), np.array([r[1] for r in res])
         say(
             f"2. scipy {method} at rtol {chosen:g} (max error {np.max(np.abs(e - ref)):.1e} on {N_SCIPY}): "
-            f"{scipy_per:.0f} µs per collision; jaxcontact is {scipy_per / per:.0f}x faster"
+            f"{scipy_per:.0f} µs per collision, {nfev.mean():.0f} evaluations; jaxcontact at rtol "
+            f"{matched['rtol']:g} is {scipy_per / matched['per']:.0f}x faster"
         )
 
-    # 3. float32, in a process without x64 (diffrax's events mix dtypes otherwise)
-    code32 = textwrap.dedent(
+    # 3. gradients with respect to (log μ, n)
+    def restitution(theta, v, adjoint):
+        m = jc.NonNewtonianDashpot(jnp.exp(theta[0]), theta[1])
+        return jc.collide(m, contact, v, adjoint=adjoint).restitution
+
+    theta = jnp.array([math.log(model.mu), model.n])
+    jacfwd = jax.jit(jax.jacfwd(lambda th, v: restitution(th, v, diffrax.ForwardMode())))
+    grad = jax.jit(jax.grad(lambda th, v: jnp.sum(restitution(th, v, diffrax.RecursiveCheckpointAdjoint()))))
+    fwd = jax.jit(lambda th, v: restitution(th, v, diffrax.RecursiveCheckpointAdjoint()))
+    _, first_fwd, t_fwd = _first_and_steady(fwd, theta, x)
+    jac, first_jac, t_jac = _first_and_steady(jacfwd, theta, x)
+    g, first_grad, t_grad = _first_and_steady(grad, theta, x)
+    say(f"3. forward solve under jit: compile ≈ {first_fwd - t_fwd:.2f} s, {t_fwd:.3f} s")
+    say(
+        f"   jax.jacfwd, (10^4, 2) Jacobian: compile ≈ {first_jac - t_jac:.2f} s, {t_jac:.3f} s "
+        f"= {t_jac / t_fwd:.2f}x the forward solve"
+    )
+    mismatch = float(jnp.max(jnp.abs(g - jac.sum(0))) / jnp.max(jnp.abs(g)))
+    say(
+        f"   jax.grad of the sum: compile ≈ {first_grad - t_grad:.2f} s, {t_grad:.3f} s "
+        f"= {t_grad / t_fwd:.2f}x the forward solve; |grad - sum of jacfwd rows| / |grad| = {mismatch:.1e}"
+    )
+
+    # 4. millions, each in a fresh process (peak RSS is per process)
+    measure = SETUP + textwrap.dedent(
         """
-        import statistics, time
+        import json, resource, statistics, sys, time
+        kind, n = sys.argv[1], int(sys.argv[2])
+        if kind == "velocities":
+            run = lambda v: jc.collide(model, contact, v).restitution
+            x = jnp.linspace(0.05, 3.0, n)
+        else:
+            mus = jnp.geomspace(1e4, 1e6, 100)
+            def run(v):
+                one = lambda mu: jc.collide(jc.NonNewtonianDashpot(mu, model.n), contact, v).restitution
+                return jax.lax.map(one, mus)
+            x = jnp.linspace(0.05, 3.0, n // 100)
+        t = time.perf_counter()
+        e = jax.block_until_ready(run(x))
+        first = time.perf_counter() - t
+        runs = []
+        for _ in range(int(sys.argv[3])):
+            t = time.perf_counter()
+            jax.block_until_ready(run(x * (1 + 1e-9)))
+            runs.append(time.perf_counter() - t)
+        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+        print(json.dumps(dict(first=first, steady=statistics.median(runs), rss=rss, shape=list(e.shape))))
+        """
+    )
+    growth = []
+    for kind, n, repeats in (
+        ("velocities", 10**4, 5),
+        ("velocities", 10**5, 5),
+        ("velocities", 10**6, 5),
+        ("grid", 10**6, 5),
+    ):
+        result, error = _subprocess(measure, kind, n, repeats)
+        label = f"{n:.0e} velocities" if kind == "velocities" else "100 μ × 10^4 v0 grid"
+        if result is None:
+            say(f"4. {label}: failed: {error}")
+            continue
+        if kind == "velocities":
+            growth.append((n, result["steady"]))
+        say(
+            f"4. {label}: first call {result['first']:.1f} s, then {result['steady']:.2f} s "
+            f"(median of {repeats}) = {result['steady'] / n * 1e6:.1f} µs per collision; "
+            f"peak RSS {result['rss']:.2f} GiB"
+        )
+    if len(growth) == 3:
+        slope = np.polyfit(np.log([g[0] for g in growth]), np.log([g[1] for g in growth]), 1)[0]
+        say(f"   time ∝ N^{slope:.3f} over 10^4-10^6 (1 is linear)")
+
+    # 6. float32, in a process without x64 (diffrax's events mix dtypes otherwise)
+    code32 = """
+        import json, statistics, time
         import jax
         import jax.numpy as jnp
         import numpy as np
@@ -153,52 +327,45 @@ def main():
             t = time.perf_counter()
             jax.block_until_ready(jc.collide(model, contact, x * jnp.float32(1 + 1e-6)))
             runs.append(time.perf_counter() - t)
-        np.save("/tmp/jaxcontact_bench_e32.npy", np.asarray(out.restitution, np.float64))
-        print(statistics.median(runs))
+        print(json.dumps(dict(steady=statistics.median(runs), e=np.asarray(out.restitution, float).tolist())))
         """
-    )
-    proc = subprocess.run([sys.executable, "-c", code32], capture_output=True, text=True)
-    if proc.returncode == 0:
-        steady32 = float(proc.stdout.split()[-1])
-        e32 = np.load("/tmp/jaxcontact_bench_e32.npy")
-        err32 = float(np.max(np.abs(e32 - np.asarray(tight.restitution))))
+    result, error = _subprocess(code32)
+    if result is not None:
+        err32 = float(np.max(np.abs(np.array(result["e"]) - tight)))
         say(
-            f"3. float32: {steady32 / N * 1e6:.1f} µs per collision "
-            f"({steady / steady32:.2f}x float64's speed); "
+            f"6. float32: {result['steady'] / N * 1e6:.1f} µs per collision "
+            f"({steady / result['steady']:.2f}x float64's speed at the defaults); "
             f"max |e32 - e_tight| = {err32:.1e}"
         )
     else:
-        say(f"3. float32: failed: {proc.stderr.strip().splitlines()[-1]}")
+        say(f"6. float32: failed: {error}")
 
-    # 4. two forced CPU devices
-    code = textwrap.dedent(
+    # 7. two forced CPU devices
+    code = SETUP + textwrap.dedent(
         """
-        import statistics, time
-        import jax
-        jax.config.update("jax_enable_x64", True)
-        import jax.numpy as jnp
-        import jaxcontact as jc
-
-        m = jc.materials()
-        contact = jc.Contact.sphere_wall(m["SS"], m["SS"])
-        model = jc.particle_wall_parameters()["SS"].model()
+        import json, statistics, time
         x, mesh = jnp.linspace(0.05, 3.0, 10_000), jc.batch_mesh()
-        jax.block_until_ready(jc.collide(model, contact, x, mesh=mesh))
-        runs = []
-        for _ in range(5):
-            t = time.perf_counter()
-            jax.block_until_ready(jc.collide(model, contact, x * (1 + 1e-9), mesh=mesh))
-            runs.append(time.perf_counter() - t)
-        print(statistics.median(runs))
+        runs = {}
+        for name, kw in (("one", {}), ("mesh", dict(mesh=mesh))):
+            jax.block_until_ready(jc.collide(model, contact, x, **kw))
+            times = []
+            for _ in range(5):
+                t = time.perf_counter()
+                jax.block_until_ready(jc.collide(model, contact, x * (1 + 1e-9), **kw))
+                times.append(time.perf_counter() - t)
+            runs[name] = statistics.median(times)
+        print(json.dumps(runs))
         """
     )
     env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=2")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
-    if proc.returncode == 0:
-        two = float(proc.stdout.split()[-1])
-        say(f"4. mesh of 2 CPU devices: {two:.3f} s for 10^4 (median of 5) = {steady / two:.2f}x one device")
+    result, error = _subprocess(code, env=env)
+    if result is not None:
+        say(
+            f"7. mesh of 2 forced CPU devices: {result['mesh']:.3f} s for 10^4 against {result['one']:.3f} s "
+            f"without the mesh in the same process (median of 5) = {result['one'] / result['mesh']:.2f}x"
+        )
     else:
-        say(f"4. mesh of 2 CPU devices: failed: {proc.stderr.strip().splitlines()[-1]}")
+        say(f"7. mesh of 2 CPU devices: failed: {error}")
 
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     with RESULTS.open("a", encoding="utf-8") as f:

@@ -22,13 +22,14 @@ import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
 import jax.tree_util as jtu
 from jaxtyping import Array, ArrayLike, Bool, Float, Int
 import numpy as np
 import optax
 import optimistix as optx
 
-from ._collide import _cast, _collide_one, collide, SolverOptions
+from ._collide import _cast, _check_batching, _collide_one, collide, SolverOptions
 from ._contact import Contact
 from ._models import (
     _AbstractHertzDashpot,
@@ -338,8 +339,17 @@ def _fit_one(theta0, family, contact, data, config):
 
 
 @eqx.filter_jit
-def _fit_batch(theta0, family, contact, data, config):
-    return jax.vmap(_fit_one, in_axes=(0, 0, 0, 0, None))(theta0, family, contact, data, config)
+def _fit_batch(theta0, family, contact, data, config, mesh=None):
+    """One fit per dataset (the leading axis), vmapped; with `mesh`, GSPMD splits the datasets over
+    its devices (their number a multiple of the device count)."""
+    inputs = (theta0, family, contact, data)
+    if mesh is not None:
+        sharding = NamedSharding(mesh, PartitionSpec(mesh.axis_names[0]))
+        inputs = jax.lax.with_sharding_constraint(inputs, sharding)
+    out = jax.vmap(_fit_one, in_axes=(0, 0, 0, 0, None))(*inputs, config)
+    if mesh is not None:
+        out = jax.lax.with_sharding_constraint(out, sharding)
+    return out
 
 
 class Calibration(eqx.Module):
@@ -516,6 +526,7 @@ def calibrate_batch(
     gradients: str = "forward",
     progress: Callable | None = None,
     dtype=None,
+    mesh: Mesh | None = None,
     **solver_options,
 ) -> Calibration:
     """Calibrate many datasets in one vmapped, jit-compiled call: one fit per dataset, each with
@@ -527,6 +538,8 @@ def calibrate_batch(
     - `contacts`: one [`Contact`][] for every dataset, or a sequence (m* in kg, R* in m, E* in Pa).
     - `v0`, `restitution`, `sigma`: sequences with one 1-D array per dataset: impact velocities
         in m/s, measured restitution, and (optionally) its standard errors, dimensionless.
+    - `mesh`: a one-axis `jax.sharding.Mesh` (e.g. [`batch_mesh`][]`()`) to split the datasets
+        over its devices; their number is padded to a multiple of the device count inside.
     - the other arguments: as for [`calibrate`][].
 
     **Returns:**
@@ -535,6 +548,7 @@ def calibrate_batch(
     """
     if method not in ("optax", "lm"):
         raise ValueError(f"`method` must be 'optax' or 'lm', got {method!r}")
+    _check_batching(None, mesh)
     if "adjoint" in solver_options:
         raise ValueError("`adjoint` is chosen by `gradients` ('forward' or 'reverse')")
     if optimizer is not None and method != "optax":
@@ -608,7 +622,14 @@ def calibrate_batch(
         steps=jnp.asarray(steps),
         tol=jnp.asarray(tol, dtype),
     )
-    out = _fit_batch(theta0, family, contact, batch, config)
+    if mesh is None:
+        out = _fit_batch(theta0, family, contact, batch, config)
+    else:
+        # Pad the datasets to a multiple of the device count with copies of the last one.
+        extra = (-count) % mesh.size
+        grow = lambda x: jnp.concatenate([x, jnp.repeat(x[-1:], extra, axis=0)])  # noqa: E731
+        inputs = jtu.tree_map(grow, (theta0, family, contact, batch))
+        out = jtu.tree_map(lambda x: x[:count], _fit_batch(*inputs, config, mesh))
     theta = out["theta"]
     fitted_model = jtu.tree_map(stack, *[_decode(m, t) for m, t in zip(models, theta, strict=True)])
     return Calibration(

@@ -1,5 +1,6 @@
 """Large batches: `chunk_size` (bounded memory) gives the same results as one vmap, to rounding, and
-`mesh` splits the batch over devices (2 forced CPU devices, in a subprocess) with the same results."""
+`mesh` splits the batch of `collide` and of `calibrate_batch` over devices (2 forced CPU devices, in a
+subprocess) with the same results."""
 
 import os
 import pathlib
@@ -26,6 +27,12 @@ def test_bad_batching_arguments(materials, kwargs, message):
     contact = jc.Contact.sphere_wall(materials["BR"], materials["SS"])
     with pytest.raises(ValueError, match=message):
         jc.collide(jc.NonNewtonianDashpot(1.62e5, 1.30), contact, [1.0], **kwargs)
+
+
+def test_bad_mesh_for_calibrate_batch(materials):
+    contact = jc.Contact.sphere_wall(materials["BR"], materials["SS"])
+    with pytest.raises(ValueError, match="`mesh` must be a one-axis jax.sharding.Mesh"):
+        jc.calibrate_batch(jc.NonNewtonianDashpot(1.62e5, 1.30), contact, [[1.0, 2.0]], [[0.8, 0.7]], mesh=4)
 
 
 def test_chunks_and_a_mesh_of_two_cpu_devices_give_the_same_results():
@@ -55,6 +62,19 @@ def test_chunks_and_a_mesh_of_two_cpu_devices_give_the_same_results():
                 atol = rtol * scale if name.startswith("impulse") else 0.0
                 np.testing.assert_allclose(b, a, rtol=rtol, atol=atol, err_msg=f"{kwargs} {name}")
             np.testing.assert_array_equal(np.asarray(other.num_steps), np.asarray(one.num_steps))
+
+        # calibrate_batch: 3 datasets (padded to 4 inside), split over the 2 devices. The data are
+        # Table 3's SS curve and two scaled copies; LM from a common start.
+        v = np.linspace(0.8, 2.6, 6)
+        e = np.asarray(jc.collide(model, contact, v).restitution)
+        sets = [e, 0.98 * e, 0.96 * e]
+        start = jc.NonNewtonianDashpot(1e5, 1.3)
+        fits = [jc.calibrate_batch(start, contact, [v] * 3, sets, method="lm", **kw)
+                for kw in ({}, dict(mesh=jc.batch_mesh()))]
+        assert fits[1].params.shape == (3, 2)
+        np.testing.assert_array_equal(np.asarray(fits[1].converged), np.asarray(fits[0].converged))
+        assert bool(np.all(np.asarray(fits[0].converged)))
+        np.testing.assert_allclose(np.asarray(fits[1].params), np.asarray(fits[0].params), rtol=1e-7)
         print("ok")
         """
     )
