@@ -216,25 +216,28 @@ def main():
     damping = float(model.damping_coefficient(contact))
     for method in ("DOP853", "LSODA"):
         chosen = None
-        for rtol in (1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
-            e = [
-                _scipy_restitution(mass, stiffness, damping, model.n, v, method, rtol)[0]
-                for v in sample[::10]
-            ]
-            if np.max(np.abs(np.array(e) - ref[::10])) <= matched["err"]:
+        for rtol in (1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
+            res = [_scipy_restitution(mass, stiffness, damping, model.n, v, method, rtol) for v in sample]
+            error = float(np.max(np.abs(np.array([r[0] for r in res]) - ref)))
+            if error <= matched["err"]:
                 chosen = rtol
                 break
         if chosen is None:
             say(f"2. scipy {method}: no rtol down to 1e-12 reached the error of (1)")
             continue
-        t = time.perf_counter()
-        res = [_scipy_restitution(mass, stiffness, damping, model.n, v, method, chosen) for v in sample]
-        scipy_per = (time.perf_counter() - t) / N_SCIPY * 1e6
-        e, nfev = np.array([r[0] for r in res]), np.array([r[1] for r in res])
+        nfev = np.mean([r[1] for r in res])
+        subset = sample[::3]
+        runs = []
+        for _ in range(REPEATS):
+            t = time.perf_counter()
+            for v in subset:
+                _scipy_restitution(mass, stiffness, damping, model.n, v, method, chosen)
+            runs.append((time.perf_counter() - t) / subset.size * 1e6)
+        scipy_per = statistics.median(runs)
         say(
-            f"2. scipy {method} at rtol {chosen:g} (max error {np.max(np.abs(e - ref)):.1e} on {N_SCIPY}): "
-            f"{scipy_per:.0f} µs per collision, {nfev.mean():.0f} evaluations; jaxcontact at rtol "
-            f"{matched['rtol']:g} is {scipy_per / matched['per']:.0f}x faster"
+            f"2. scipy {method} at rtol {chosen:g} (max error {error:.1e} on {N_SCIPY}): {scipy_per:.0f} µs "
+            f"per collision (median of {REPEATS} loops over {subset.size}), {nfev:.0f} evaluations; "
+            f"jaxcontact at rtol {matched['rtol']:g} is {scipy_per / matched['per']:.0f}x faster"
         )
 
     # 3. gradients with respect to (log μ, n)

@@ -7,12 +7,13 @@ With D = (m*·v0²/K)^(1/(1+α)) and T = D/v0, the overlap ξ = δ/D obeys (EQUA
 
 so every collision of a batch takes about the same number of steps, and absolute tolerances mean
 the same thing for a steel bead and a nylon one. The collision is solved in four chained phases,
-each ended by a `diffrax.Event` whose root finder locates the crossing inside the last step:
+each ended by a `diffrax.Event` whose root finder (`SafeNewton`, Newton's method kept inside the
+step by bisection) locates the crossing inside the last step:
 
 0. from first touch to the first peak of the repulsive force (or to maximum overlap, if earlier);
 1. on to maximum overlap, ξ' = 0 (skipped when phase 0 already stopped there);
 2. on to the force turning attractive (for an undamped model, to separation). The condition is
-   written smooth in ξ (see `_Scaled.attraction_margin`), so Newton locates it;
+   written smooth in ξ (see `_Scaled.attraction_margin`), so Newton's method locates it;
 3. through the attractive phase to separation (skipped when there was none).
 
 The phases are one `diffrax.diffeqsolve` run four times in a `lax.fori_loop` (so it is compiled
@@ -25,14 +26,14 @@ import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-from jax.sharding import Mesh, NamedSharding, PartitionSpec
+from jax.sharding import Mesh, PartitionSpec
 import jax.tree_util as jtu
 from jaxtyping import Array, ArrayLike, Bool, Float, Int
 import numpy as np
-import optimistix as optx
 
 from ._contact import Contact
 from ._models import AbstractForceModel, power, signed_power
+from ._root import SafeNewton
 from ._validation import check_positive
 
 
@@ -235,7 +236,7 @@ def _solve_scaled(problem: _Scaled, options: SolverOptions, dtype):
     t to t.
     """
     _, _, root_tol = options.tolerances(dtype)
-    newton = optx.Newton(rtol=root_tol, atol=root_tol)
+    newton = SafeNewton(rtol=root_tol, atol=root_tol)
     t_max = jnp.asarray(options.max_scaled_time, dtype)
     zero = jnp.zeros((), dtype)
     y_start = jnp.array([0.0, 1.0], dtype)
@@ -340,18 +341,46 @@ def _collide_flat(model, contact, v0, options, layout, mesh):
     working memory that of one chunk)."""
     devices = 1 if mesh is None else mesh.size
     v0 = v0.reshape(devices, *layout)
-    one = jax.vmap(lambda v: _collide_one(model, contact, v, options))
-    local = jax.vmap(lambda chunks: jax.lax.map(one, chunks))
-    if mesh is None:
-        out = local(v0)
-    else:
-        # GSPMD partitions the leading axis: each device solves its own chunks (the loop
-        # conditions are combined across devices). (`jax.shard_map` would avoid that, but lineax's
-        # structure checks in the event root finder fail inside it, with jax 0.10 / lineax 0.1.)
-        sharding = NamedSharding(mesh, PartitionSpec(mesh.axis_names[0]))
-        out = local(jax.lax.with_sharding_constraint(v0, sharding))
-        out = jax.lax.with_sharding_constraint(out, sharding)
+
+    def local(model, contact, v0):
+        one = jax.vmap(lambda v: _collide_one(model, contact, v, options))
+        return jax.vmap(lambda chunks: jax.lax.map(one, chunks))(v0)
+
+    out = local(model, contact, v0) if mesh is None else _split(local, model, contact, v0, mesh)
     return jtu.tree_map(lambda x: x.reshape(-1), out)
+
+
+def _split(local, model, contact, v0, mesh):
+    """`local` with `v0`'s leading axis split across `mesh`'s devices by `jax.shard_map`: each
+    device runs its own chunks with its own loops, with no communication until the end.
+
+    Forward solves only: derivatives through the event root find do not trace inside `shard_map`
+    (optimistix's and lineax's structure checks fail there, jax 0.10 / lineax 0.1), so a derivative
+    raises a clear error instead. (GSPMD partitioning differentiates, but its devices combine their
+    loop conditions at every step, which made it slower than one device on a CPU.)
+    """
+    spec = PartitionSpec(mesh.axis_names[0])
+    replicated = PartitionSpec()
+    dynamic, static = eqx.partition((model, contact), eqx.is_array)
+
+    def run(dynamic, v0):
+        model, contact = eqx.combine(dynamic, static)
+        return local(model, contact, v0)
+
+    sharded = jax.shard_map(run, mesh=mesh, in_specs=(replicated, spec), out_specs=spec, check_vma=False)
+
+    @jax.custom_jvp
+    def split(dynamic, v0):
+        return sharded(dynamic, v0)
+
+    @split.defjvp
+    def _(primals, tangents):
+        raise ValueError(
+            "collide(..., mesh=...) solves forward only: differentiate without `mesh` (derivatives "
+            "through the event root find do not run inside jax.shard_map with jax 0.10 / lineax 0.1)"
+        )
+
+    return split(dynamic, v0)
 
 
 def batch_mesh(devices=None) -> Mesh:
@@ -433,9 +462,10 @@ def collide(
         stays bounded for millions of velocities, and small chunks run faster on a CPU (their
         arrays stay in cache). Results do not depend on it beyond rounding (about 1e-14).
     - `mesh`: a one-axis `jax.sharding.Mesh` (e.g. [`batch_mesh`][]`()`) to split the velocities
-        over its devices (GSPMD partitions the batch; each device solves its share, chunk by
-        chunk). Results agree with the unsplit call to about 1e-11 relative (XLA compiles the
-        partitioned program differently).
+        over its devices (`jax.shard_map`: each device solves its share, chunk by chunk, with no
+        communication until the end). Results agree with the unsplit call to about 1e-10 relative
+        (the chunks differ in width, which XLA vectorises differently). Forward solves only: under
+        `jax.jacfwd`/`jax.grad` it raises `ValueError`; differentiate without `mesh`.
     - `**solver_options`: fields of [`SolverOptions`][] (`rtol`, `atol`, `solver`, `adjoint`,
         `max_steps`, `max_scaled_time`).
 

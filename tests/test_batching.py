@@ -49,9 +49,8 @@ def test_chunks_and_a_mesh_of_two_cpu_devices_give_the_same_results():
         model = jc.NonNewtonianDashpot(1.74e5, 1.48)
         v0 = np.linspace(0.05, 3.0, 101)  # odd: padded to a multiple of 2 inside
         one = jc.collide(model, contact, v0.reshape(1, 101))
-        # chunk_size: 101 = 12 chunks of 8 and a remainder, which XLA vectorises at another width
-        # (2e-14 seen); mesh: the batch padded to 102 and partitioned over the 2 devices, which XLA
-        # compiles differently (1e-11 seen). Neither is bit for bit.
+        # chunk_size: 101 = 13 chunks of 8 (padded to 104); mesh: 2 devices with one chunk of 51
+        # each. XLA vectorises other widths differently, so neither need be bit for bit (1e-11 seen).
         for kwargs, rtol in ((dict(chunk_size=8), 1e-12), (dict(mesh=jc.batch_mesh()), 1e-10)):
             other = jc.collide(model, contact, v0.reshape(1, 101), **kwargs)
             scale = float(np.max(np.asarray(one.impulse_repulsive)))
@@ -62,6 +61,16 @@ def test_chunks_and_a_mesh_of_two_cpu_devices_give_the_same_results():
                 atol = rtol * scale if name.startswith("impulse") else 0.0
                 np.testing.assert_allclose(b, a, rtol=rtol, atol=atol, err_msg=f"{kwargs} {name}")
             np.testing.assert_array_equal(np.asarray(other.num_steps), np.asarray(one.num_steps))
+
+        # A mesh solves forward only, and says so under differentiation.
+        import diffrax, jax.numpy as jnp
+        mu = lambda th: jc.collide(jc.NonNewtonianDashpot(th, 1.48), contact, v0[:4], mesh=jc.batch_mesh(),
+                                   adjoint=diffrax.ForwardMode()).restitution
+        try:
+            jax.jacfwd(mu)(jnp.asarray(1.74e5))
+            raise AssertionError("no error")
+        except ValueError as error:
+            assert "solves forward only" in str(error), error
 
         # calibrate_batch: 3 datasets (padded to 4 inside), split over the 2 devices. The data are
         # Table 3's SS curve and two scaled copies; LM from a common start.

@@ -1,0 +1,96 @@
+"""The event root finder: Newton's method kept in a bracket by bisection, for a scalar time.
+
+diffrax hands the root finder the last step's interval `[lower, upper]`, inside which the event
+condition changed sign, and a function of t returning the conditions (those that did not fire held
+at 0). A bracketing Newton iteration converges quadratically from the step's end and can never leave
+the step, so it always returns a time inside it. It needs no linear solver (optimistix's `Newton`
+solves a least-squares problem with lineax at every iteration), which makes each event cheaper and
+lets the solve run inside `jax.shard_map`.
+"""
+
+from collections.abc import Callable
+from typing import Any, ClassVar
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import jax.tree_util as jtu
+from jaxtyping import Array, Bool, Float, PyTree, Scalar
+import optimistix as optx
+
+
+class _SafeNewtonState(eqx.Module):
+    lower: Scalar
+    upper: Scalar
+    flip: Bool[Array, ""]
+    step: Float[Array, ""]
+    value: Float[Array, ""]
+
+
+def _total(fn, y, args):
+    """The sum of the conditions at `y` (diffrax holds the ones that did not fire at 0), and aux."""
+    f, aux = fn(y, args)
+    return sum(jtu.tree_leaves(f)), aux
+
+
+class SafeNewton(optx.AbstractRootFinder):
+    """Newton's method for a root of a scalar function in a bracket, falling back to a bisection
+    step whenever a Newton step would leave the bracket. Every iterate becomes one end of the
+    bracket, so the bracket shrinks at each step. This may only be used with functions of a scalar,
+    and requires the options `lower` and `upper`, between which the function changes sign
+    (diffrax's events supply them).
+
+    A function returning a PyTree of scalars is treated as the sum of its leaves: diffrax's event
+    root find returns one value per condition, with those that did not fire held at 0.
+    """
+
+    rtol: float
+    atol: float
+    norm: ClassVar[Callable[[PyTree], Scalar]] = jnp.abs
+
+    def init(self, fn, y, args, options, f_struct, aux_struct, tags) -> _SafeNewtonState:
+        del f_struct, aux_struct, tags
+        if jnp.shape(y) != ():
+            raise ValueError("SafeNewton finds roots of functions of a scalar only")
+        lower = jnp.asarray(options["lower"], jnp.result_type(y))
+        upper = jnp.asarray(options["upper"], jnp.result_type(y))
+        lower_value, _ = _total(fn, lower, args)
+        upper_value, _ = _total(fn, upper, args)
+        return _SafeNewtonState(
+            lower=lower,
+            upper=upper,
+            flip=lower_value > upper_value,
+            step=jnp.array(jnp.inf, lower.dtype),
+            value=jnp.array(jnp.inf, lower.dtype),
+        )
+
+    def step(self, fn, y, args, options, state, tags) -> tuple[Scalar, _SafeNewtonState, Any]:
+        del options, tags
+        (value, aux), (slope, _) = jax.jvp(lambda t: _total(fn, t, args), (y,), (jnp.ones_like(y),))
+        # Keep the half of the bracket in which the sign changes.
+        move_lower = state.flip ^ (value < 0)
+        lower = jnp.where(move_lower, y, state.lower)
+        upper = jnp.where(move_lower, state.upper, y)
+        safe_slope = jnp.where(slope == 0, 1.0, slope)
+        newton = y - value / safe_slope
+        inside = (slope != 0) & jnp.isfinite(newton) & (newton >= lower) & (newton <= upper)
+        new_y = jnp.where(value == 0, y, jnp.where(inside, newton, lower + 0.5 * (upper - lower)))
+        new_state = _SafeNewtonState(lower, upper, state.flip, jnp.abs(new_y - y), value)
+        return new_y, new_state, aux
+
+    def terminate(self, fn, y, args, options, state, tags) -> tuple[Bool[Array, ""], optx.RESULTS]:
+        del fn, args, options, tags
+        scale = self.atol + self.rtol * jnp.abs(y)
+        done = (state.step < scale) | (state.value == 0) | (jnp.abs(state.upper - state.lower) < scale)
+        return done, optx.RESULTS.successful
+
+    def postprocess(self, fn, y, aux, args, options, state, tags, result):
+        del fn, args, options, state, tags, result
+        return y, aux, {}
+
+
+SafeNewton.__init__.__doc__ = """**Arguments:**
+
+- `rtol`, `atol`: the iteration stops once its last step, or the bracket, is shorter than
+    `atol + rtol·|y|`, in the units of y (for events: the dimensionless time).
+"""
