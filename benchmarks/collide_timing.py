@@ -39,11 +39,11 @@ jax.config.update("jax_enable_x64", True)
 import diffrax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
-import optimistix as optx  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
 import jaxcontact as jc  # noqa: E402
 from jaxcontact._collide import _scale  # noqa: E402
+from jaxcontact._root import SafeNewton  # noqa: E402
 
 N = 10_000
 N_SCIPY = 300
@@ -130,7 +130,7 @@ def _floor(model, contact, rtol):
             jnp.array([0.0, 1.0]),
             saveat=diffrax.SaveAt(t1=True),
             stepsize_controller=diffrax.PIDController(rtol=rtol, atol=rtol * 1e-2),
-            event=diffrax.Event(cond, optx.Newton(rtol=1e-12, atol=1e-12), direction=False),
+            event=diffrax.Event(cond, SafeNewton(rtol=1e-12, atol=1e-12), direction=False),
             max_steps=512,
             throw=False,
         )
@@ -267,26 +267,30 @@ def main():
     measure = SETUP + textwrap.dedent(
         """
         import json, resource, statistics, sys, time
-        kind, n = sys.argv[1], int(sys.argv[2])
+        rss = lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20  # peak so far, GiB
+        kind, n, repeats = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+        jax.block_until_ready(jnp.ones(3) + 1)
+        start = rss()
         if kind == "velocities":
-            run = lambda v: jc.collide(model, contact, v).restitution
+            run = lambda v: jc.collide(model, contact, v)
             x = jnp.linspace(0.05, 3.0, n)
         else:
             mus = jnp.geomspace(1e4, 1e6, 100)
-            def run(v):
-                one = lambda mu: jc.collide(jc.NonNewtonianDashpot(mu, model.n), contact, v).restitution
-                return jax.lax.map(one, mus)
+            run = lambda v: jax.lax.map(
+                lambda mu: jc.collide(jc.NonNewtonianDashpot(mu, model.n), contact, v), mus
+            )
             x = jnp.linspace(0.05, 3.0, n // 100)
         t = time.perf_counter()
-        e = jax.block_until_ready(run(x))
-        first = time.perf_counter() - t
+        compiled = jax.jit(run).lower(x).compile()
+        compile_time, after_compile = time.perf_counter() - t, rss()
+        out = jax.block_until_ready(compiled(x))
         runs = []
-        for _ in range(int(sys.argv[3])):
+        for _ in range(repeats):
             t = time.perf_counter()
-            jax.block_until_ready(run(x * (1 + 1e-9)))
+            jax.block_until_ready(compiled(x * (1 + 1e-9)))
             runs.append(time.perf_counter() - t)
-        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
-        print(json.dumps(dict(first=first, steady=statistics.median(runs), rss=rss, shape=list(e.shape))))
+        print(json.dumps(dict(compile=compile_time, steady=statistics.median(runs), start=start,
+                              compiled=after_compile, rss=rss(), steps=float(out.num_steps.mean()))))
         """
     )
     growth = []
@@ -304,9 +308,11 @@ def main():
         if kind == "velocities":
             growth.append((n, result["steady"]))
         say(
-            f"4. {label}: first call {result['first']:.1f} s, then {result['steady']:.2f} s "
-            f"(median of {repeats}) = {result['steady'] / n * 1e6:.1f} µs per collision; "
-            f"peak RSS {result['rss']:.2f} GiB"
+            f"4. {label}: compile {result['compile']:.1f} s, then {result['steady']:.2f} s (median of "
+            f"{repeats}) = {result['steady'] / n * 1e6:.1f} µs per collision, "
+            f"{result['steps']:.0f} steps mean; "
+            f"peak RSS {result['rss']:.2f} GiB (after import {result['start']:.2f}, after compiling "
+            f"{result['compiled']:.2f})"
         )
     if len(growth) == 3:
         slope = np.polyfit(np.log([g[0] for g in growth]), np.log([g[1] for g in growth]), 1)[0]
@@ -330,7 +336,8 @@ def main():
             t = time.perf_counter()
             jax.block_until_ready(jc.collide(model, contact, x * jnp.float32(1 + 1e-6)))
             runs.append(time.perf_counter() - t)
-        print(json.dumps(dict(steady=statistics.median(runs), e=np.asarray(out.restitution, float).tolist())))
+        e = np.asarray(out.restitution, float).tolist()
+        print(json.dumps(dict(steady=statistics.median(runs), e=e, steps=float(out.num_steps.mean()))))
         """
     result, error = _subprocess(code32)
     if result is not None:
@@ -338,7 +345,7 @@ def main():
         say(
             f"6. float32: {result['steady'] / N * 1e6:.1f} µs per collision "
             f"({steady / result['steady']:.2f}x float64's speed at the defaults); "
-            f"max |e32 - e_tight| = {err32:.1e}"
+            f"max |e32 - e_tight| = {err32:.1e}; {result['steps']:.0f} steps mean (rtol 1e-5)"
         )
     else:
         say(f"6. float32: failed: {error}")

@@ -52,5 +52,6 @@ from ._restitution_data import (
     RestitutionData as RestitutionData,
     write_restitution as write_restitution,
 )
+from ._root import SafeNewton as SafeNewton
 
 __version__ = "0.1.0"
