@@ -83,13 +83,19 @@ def _scipy_restitution(contact, mu, n, v0):
     return -sol.y_events[0][0][1] / v0 if sol.y_events[0].size else 0.0
 
 
-def _scipy_fit(contact, v0, e, start):
+def _residuals(contact, v0, e):
+    """θ = (log μ, n) ↦ (e_model - e)/σ, each point by `solve_ivp`."""
+
     def residuals(theta):
         mu, n = math.exp(theta[0]), theta[1]
         model = [_scipy_restitution(contact, mu, n, v) for v in v0]
         return (np.array(model) - e) / SIGMA
 
-    return least_squares(residuals, [math.log(start.mu), start.n], x_scale=[1.0, 0.1])
+    return residuals
+
+
+def _scipy_fit(contact, v0, e, start):
+    return least_squares(_residuals(contact, v0, e), [math.log(start.mu), start.n], x_scale=[1.0, 0.1])
 
 
 def main():
@@ -147,12 +153,18 @@ def main():
     scipy_theta = np.array([f.x for f in fits])
     se = np.asarray(cal.standard_errors)
     gap = np.max(np.abs(theta - scipy_theta) / se)
+    chi2 = lambda a, t: float(np.sum(_residuals(contacts[a], v0, data[a])(t) ** 2))  # noqa: E731
+    excess = [chi2(a, scipy_theta[i]) - chi2(a, theta[i]) for i, a in enumerate(abbrs)]
     for method, (first, steady, _) in ours.items():
         say(
             f"3. {method}: {scipy_time / steady:.0f}x faster than scipy in steady state, "
             f"{scipy_time / first:.1f}x including the compile"
         )
     say(f"   fitted (log μ, n), ours (LM) against scipy: at most {gap:.2g} standard errors apart")
+    say(
+        f"   χ² by scipy's own residuals: ours lower for {sum(x > 0 for x in excess)}/11, scipy's higher "
+        f"by up to {max(excess):.3g} (scipy stops on its step tolerance in the flat (log μ, n) valley)"
+    )
 
     # 4. single fits
     rng = np.random.default_rng(1)

@@ -266,8 +266,15 @@ def main():
     # 4. millions, each in a fresh process (peak RSS is per process)
     measure = SETUP + textwrap.dedent(
         """
-        import json, resource, statistics, sys, time
-        rss = lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20  # peak so far, GiB
+        import json, statistics, sys, time
+
+        def rss():
+            # The peak resident set size so far, GiB. (VmHWM: getrusage's ru_maxrss would include
+            # the parent's, inherited across fork and exec.)
+            for line in open("/proc/self/status"):
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 2**20
+
         kind, n, repeats = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
         jax.block_until_ready(jnp.ones(3) + 1)
         start = rss()

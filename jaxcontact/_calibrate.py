@@ -618,7 +618,7 @@ def calibrate_batch(
         buffer=max(steps, 256),
         weighted=sigma is not None,
         progress=progress,
-        options=SolverOptions(adjoint=adjoint, **solver_options),
+        options=SolverOptions(adjoint=adjoint, **solver_options).traced(dtype),
         steps=jnp.asarray(steps),
         tol=jnp.asarray(tol, dtype),
     )

@@ -22,6 +22,8 @@ Batches are solved in chunks (`lax.map` over `vmap`-ped chunks), which keeps the
 solver step small enough for the CPU's caches.
 """
 
+import dataclasses
+
 import diffrax
 import equinox as eqx
 import jax
@@ -119,13 +121,35 @@ class SolverOptions(eqx.Module):
     max_steps: int = 512
     max_scaled_time: float = 1e3
 
-    def tolerances(self, dtype) -> tuple[float, float, float]:
+    def __check_init__(self):
+        check_positive("rtol", self.rtol)
+        check_positive("atol", self.atol)
+        check_positive("max_scaled_time", self.max_scaled_time)
+        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1:
+            raise ValueError(f"`max_steps` must be a positive integer, got {self.max_steps!r}")
+        if not isinstance(self.solver, diffrax.AbstractSolver):
+            raise TypeError(f"`solver` must be a diffrax solver, got {self.solver!r}")
+        if not isinstance(self.adjoint, diffrax.AbstractAdjoint):
+            raise TypeError(f"`adjoint` must be a diffrax adjoint, got {self.adjoint!r}")
+
+    def tolerances(self, dtype) -> tuple:
         """(rtol, atol, root-finder tolerance) for computations in `dtype`."""
         double = jnp.finfo(dtype).bits == 64
         rtol = self.rtol if self.rtol is not None else (1e-8 if double else 1e-5)
         atol = self.atol if self.atol is not None else (1e-10 if double else 1e-7)
-        root = max(min(rtol, atol) * 1e-2, 10 * float(jnp.finfo(dtype).eps))
+        root = jnp.maximum(jnp.minimum(rtol, atol) * 1e-2, 10 * jnp.finfo(dtype).eps)
         return rtol, atol, root
+
+    def traced(self, dtype) -> "SolverOptions":
+        """These options with the tolerances and the time budget as `dtype` arrays (defaults filled
+        in), so that a jit-compiled solve does not recompile for new values of them."""
+        rtol, atol, _ = self.tolerances(dtype)
+        return dataclasses.replace(
+            self,
+            rtol=jnp.asarray(rtol, dtype),
+            atol=jnp.asarray(atol, dtype),
+            max_scaled_time=jnp.asarray(self.max_scaled_time, dtype),
+        )
 
 
 class _Scaled(eqx.Module):
@@ -481,6 +505,7 @@ def collide(
     _check_batching(chunk_size, mesh)
     options = SolverOptions(**solver_options)
     model, contact, v0 = _prepare(model, contact, v0)
+    options = options.traced(v0.dtype)
     devices = 1 if mesh is None else mesh.size
     layout = _layout(v0.size, chunk_size, devices)
     flat, pad = _pad(v0.reshape(-1), devices * layout[0] * layout[1])
@@ -538,6 +563,7 @@ def trajectory(
         raise ValueError(f"`n` must be an integer ≥ 2, got {n!r}")
     options = SolverOptions(**solver_options)
     model, contact, v0 = _prepare(model, contact, v0)
+    options = options.traced(v0.dtype)
     out = _trajectory_flat(model, contact, v0.reshape(-1), options, n)
     return jtu.tree_map(lambda x: x.reshape(v0.shape + (n,)), out)
 
