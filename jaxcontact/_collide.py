@@ -45,7 +45,9 @@ class Collision(eqx.Module):
     **Fields:**
 
     - `restitution`: e = -v_end/v0, dimensionless, with v_end the overlap rate when δ returns to 0.
-        0 where `separated` is False.
+        0 where `separated` is False. Within [0, 1] always: the models only dissipate, and values
+        the integration error would take outside (by about 1e-7 at the defaults, for nearly
+        elastic or barely separating collisions) are clipped to it.
     - `restitution_no_attraction`: -v/v0 at the instant the force first turns attractive, the
         convention of DEM codes that end the contact there. Equal to `restitution` when the force
         never turns attractive.
@@ -309,9 +311,13 @@ def _solve_scaled(problem: _Scaled, options: SolverOptions, dtype):
     attracted = fired2 & (y2[0] > 0)
     separated = (fired2 & ~attracted) | (attracted & fired[3])
     t_end = jnp.where(attracted, ts[3], ts[2])
-    u_end = jnp.where(attracted, y3[1], y2[1])
+    # The models only dissipate (the dashpot force opposes the motion), so at separation and at
+    # the turn to attraction -1 ≤ ξ' ≤ 0 holds exactly; the clip keeps the integration error
+    # (about 1e-7 at the defaults) from taking a nearly elastic restitution above 1, or a barely
+    # separating one below 0.
+    u_end = jnp.clip(jnp.where(attracted, y3[1], y2[1]), -1.0, 0.0)
     # The state at the end of the repulsive phase (or of the budget, if it never ended).
-    u_rep = y2[1]
+    u_rep = jnp.where(fired2, jnp.clip(y2[1], -1.0, 0.0), y2[1])
     forces = jnp.stack([problem.force(y_start), problem.force(y0), problem.force(y1)])
     return dict(
         restitution=jnp.where(separated, -u_end, 0.0),
