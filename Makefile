@@ -38,6 +38,7 @@ test: $(STAMP_TEST) lint
 bench: $(STAMP_TEST)
 	$(BIN)/python benchmarks/collide_timing.py
 	$(BIN)/python benchmarks/calibration_timing.py
+	$(BIN)/python benchmarks/physical_range_sweep.py
 
 format: $(STAMP_TEST)
 	$(BIN)/ruff format .

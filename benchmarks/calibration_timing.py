@@ -33,8 +33,8 @@ import time
 import jax
 
 jax.config.update("jax_enable_x64", True)
+from _scipy_route import restitution as scipy_restitution  # noqa: E402
 import numpy as np  # noqa: E402
-from scipy.integrate import solve_ivp  # noqa: E402
 from scipy.optimize import least_squares  # noqa: E402
 
 import jaxcontact as jc  # noqa: E402
@@ -60,27 +60,7 @@ def generated_from_table3():
 def _scipy_restitution(contact, mu, n, v0):
     """e at one velocity by `solve_ivp` (DOP853, rtol 1e-10) with a terminal event at δ = 0."""
     mass, stiffness = float(contact.mass), float(contact.hertz_stiffness)
-    damping = 4.0 * math.pi * mu
-
-    def rhs(t, y):
-        d = max(y[0], 0.0)
-        return [y[1], -(stiffness * d**1.5 + damping * d * math.copysign(abs(y[1]) ** n, y[1])) / mass]
-
-    def separation(t, y):
-        return y[0]
-
-    separation.terminal, separation.direction = True, -1
-    scale = (mass * v0**2 / stiffness) ** 0.4
-    sol = solve_ivp(
-        rhs,
-        (0.0, 100 * scale / v0),
-        [0.0, v0],
-        method="DOP853",
-        rtol=1e-10,
-        atol=[1e-12 * scale, 1e-12 * v0],
-        events=separation,
-    )
-    return -sol.y_events[0][0][1] / v0 if sol.y_events[0].size else 0.0
+    return scipy_restitution(mass, stiffness, 4.0 * math.pi * mu, n, v0)[0]
 
 
 def _residuals(contact, v0, e):

@@ -36,10 +36,10 @@ import time
 import jax
 
 jax.config.update("jax_enable_x64", True)
+from _scipy_route import restitution as scipy_restitution  # noqa: E402
 import diffrax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
-from scipy.integrate import solve_ivp  # noqa: E402
 
 import jaxcontact as jc  # noqa: E402
 from jaxcontact._collide import _scale  # noqa: E402
@@ -85,30 +85,6 @@ def _first_and_steady(fn, *args):
     first = time.perf_counter() - t
     moved = [a * (1 + 1e-9) for a in args]
     return out, first, _time(lambda: fn(*moved))
-
-
-def _scipy_restitution(mass, stiffness, damping, n, v0, method, rtol):
-    """(e, right-hand-side evaluations) of one collision by `solve_ivp` with a terminal event."""
-
-    def rhs(t, y):
-        d = max(y[0], 0.0)
-        return [y[1], -(stiffness * d**1.5 + damping * d * math.copysign(abs(y[1]) ** n, y[1])) / mass]
-
-    def separation(t, y):
-        return y[0]
-
-    separation.terminal, separation.direction = True, -1
-    scale = (mass * v0**2 / stiffness) ** 0.4
-    sol = solve_ivp(
-        rhs,
-        (0.0, 100 * scale / v0),
-        [0.0, v0],
-        method=method,
-        rtol=rtol,
-        atol=[rtol * 1e-2 * scale, rtol * 1e-2 * v0],
-        events=separation,
-    )
-    return -sol.y_events[0][0][1] / v0, sol.nfev
 
 
 def _floor(model, contact, rtol):
@@ -217,7 +193,7 @@ def main():
     for method in ("DOP853", "LSODA"):
         chosen = None
         for rtol in (1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
-            res = [_scipy_restitution(mass, stiffness, damping, model.n, v, method, rtol) for v in sample]
+            res = [scipy_restitution(mass, stiffness, damping, model.n, v, method, rtol) for v in sample]
             error = float(np.max(np.abs(np.array([r[0] for r in res]) - ref)))
             if error <= matched["err"]:
                 chosen = rtol
@@ -231,7 +207,7 @@ def main():
         for _ in range(REPEATS):
             t = time.perf_counter()
             for v in subset:
-                _scipy_restitution(mass, stiffness, damping, model.n, v, method, chosen)
+                scipy_restitution(mass, stiffness, damping, model.n, v, method, chosen)
             runs.append((time.perf_counter() - t) / subset.size * 1e6)
         scipy_per = statistics.median(runs)
         say(

@@ -19,6 +19,7 @@ them to `benchmarks/RESULTS.md`.
 Run: `.venv/bin/python benchmarks/physical_range_sweep.py [N]` (default 10^5).
 """
 
+import dataclasses
 import datetime
 import pathlib
 import sys
@@ -40,16 +41,7 @@ KINDS = {  # name: (α, β, γ, share of rows)
     "lee-herrmann": (1.5, 0.0, 1.0, 0.15),
     "linear": (1.0, 0.0, 1.0, 0.15),
 }
-FIELDS = [
-    "restitution",
-    "restitution_no_attraction",
-    "contact_time",
-    "repulsive_time",
-    "max_overlap",
-    "max_force",
-    "impulse_repulsive",
-    "impulse_attractive",
-]
+FIELDS = [f.name for f in dataclasses.fields(jc.Collision) if f.name not in ("separated", "num_steps")]
 
 
 def draw(n, seed=0):

@@ -246,8 +246,14 @@ def _phase(problem, options, dtype, phase, y0, t0, t1, root_finder):
         adjoint=options.adjoint,
         throw=False,
     )
-    mask = jnp.stack(sol.event_mask)
-    return sol.ts[-1], sol.ys[-1], mask, sol.stats["num_steps"], jnp.any(mask)
+    # A phase that ends non-finite (a stiff, over-damped solve whose last, rejected step overflowed,
+    # read back through diffrax's batched event interpolation) reports its start instead, with
+    # no event: the collision is then flagged as not separated, with finite fields.
+    t, y = sol.ts[-1], sol.ys[-1]
+    finite = jnp.isfinite(t) & jnp.all(jnp.isfinite(y))
+    mask = jnp.stack(sol.event_mask) & finite
+    t, y = jnp.where(finite, t, t0), jnp.where(finite, y, y0)
+    return t, y, mask, sol.stats["num_steps"], jnp.any(mask)
 
 
 def _solve_scaled(problem: _Scaled, options: SolverOptions, dtype):
