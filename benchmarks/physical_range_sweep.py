@@ -19,7 +19,6 @@ them to `benchmarks/RESULTS.md`.
 Run: `.venv/bin/python benchmarks/physical_range_sweep.py [N]` (default 10^5).
 """
 
-import dataclasses
 import datetime
 import pathlib
 import sys
@@ -33,43 +32,18 @@ import numpy as np  # noqa: E402
 
 import jaxcontact as jc  # noqa: E402
 
+sys.path.insert(0, str(pathlib.Path(__file__).parent.parent / "tests"))
+from helpers import collision_invariants, KINDS, physical_rows  # noqa: E402
+
 RESULTS = pathlib.Path(__file__).parent / "RESULTS.md"
-KINDS = {  # name: (α, β, γ, share of rows)
-    "nonnewtonian": (1.5, 1.0, None, 0.4),
-    "kuwabara-kono": (1.5, 0.5, 1.0, 0.15),
-    "tsuji": (1.5, 0.25, 1.0, 0.15),
-    "lee-herrmann": (1.5, 0.0, 1.0, 0.15),
-    "linear": (1.0, 0.0, 1.0, 0.15),
-}
-FIELDS = [f.name for f in dataclasses.fields(jc.Collision) if f.name not in ("separated", "num_steps")]
 
 
 def draw(n, seed=0):
-    """Random rows: a dict of float arrays (SI units) and the model kind of each row."""
+    """Random rows over the physical range (see `tests/helpers.py: physical_rows`), and the model
+    kind of each row."""
     rng = np.random.default_rng(seed)
-    logu = lambda lo, hi: np.exp(rng.uniform(np.log(lo), np.log(hi), n))  # noqa: E731
-    names = list(KINDS)
-    kind = rng.choice(len(names), n, p=[KINDS[k][3] for k in names])
-    v0, modulus, radius, density = logu(1e-4, 50), logu(1e6, 1e12), logu(1e-5, 0.1), logu(100, 2e4)
-    mass = density * 4.0 / 3.0 * np.pi * radius**3
-    hertz = 4.0 / 3.0 * modulus * np.sqrt(radius)
-    alpha = np.array([KINDS[names[k]][0] for k in kind])
-    beta = np.array([KINDS[names[k]][1] for k in kind])
-    gamma = np.array([KINDS[names[k]][2] or 1.0 for k in kind])
-    nn = kind == names.index("nonnewtonian")
-    gamma[nn] = rng.uniform(0.1, 2.5, nn.sum())
-    # The linear spring takes the stiffness of the Hertz contact at its elastic maximum overlap.
-    delta_h = (5.0 * mass * v0**2 / (4.0 * hertz)) ** 0.4
-    stiffness = np.where(alpha == 1.0, hertz * np.sqrt(delta_h), hertz)
-    length = (mass * v0**2 / stiffness) ** (1.0 / (1.0 + alpha))
-    lam = logu(1e-4, 1e2)
-    damping = lam * mass * v0 ** (2.0 - gamma) / length ** (1.0 + beta)
-    damping[nn] = 4.0 * np.pi * logu(1.0, 1e9)[nn]
-    rows = dict(
-        v0=v0, mass=mass, radius=radius, modulus=modulus, alpha=alpha, beta=beta, gamma=gamma,
-        damping=damping, stiffness=stiffness,
-    )  # fmt: skip
-    return rows, np.array(names)[kind]
+    kind = rng.choice(len(KINDS), n, p=[v[3] for v in KINDS.values()])
+    return physical_rows(rng.uniform(size=(n, 6)), kind), np.array(list(KINDS))[kind]
 
 
 @jax.jit
@@ -84,24 +58,13 @@ def _run(rows):
 
 
 def check(rows, kinds, out):
-    """A dict of counts: rows, separated, and each invariant's violations."""
-    f = {name: np.asarray(getattr(out, name)) for name in FIELDS}
+    """A dict of counts: rows, separated, each invariant's violations, non-separations by model."""
     separated = np.asarray(out.separated)
-    e = f["restitution"]
-    momentum = rows["mass"] * rows["v0"]
-    identity = np.abs(f["impulse_repulsive"] - f["impulse_attractive"] - momentum * (1 + e))
-    hertz = rows["alpha"] == 1.5
-    bound = (5.0 * rows["mass"] * rows["v0"] ** 2 / (4.0 * rows["stiffness"])) ** 0.4
+    invariants = collision_invariants(out, rows["mass"], rows["v0"], rows["stiffness"], rows["alpha"])
     return {
-        "rows": len(e),
+        "rows": len(separated),
         "separated": int(separated.sum()),
-        "non-finite": int(np.sum(~np.all([np.isfinite(x) for x in f.values()], axis=0))),
-        "e outside [0, 1]": int(np.sum((e < 0) | (e > 1))),
-        "repulsive_time > contact_time": int(np.sum(f["repulsive_time"] > f["contact_time"] * (1 + 1e-12))),
-        "max_force < 0": int(np.sum(f["max_force"] < 0)),
-        "max_overlap above the elastic bound": int(np.sum(hertz & (f["max_overlap"] > bound * (1 + 1e-9)))),
-        "momentum identity off by > 1e-9 m*v0": int(np.sum(separated & (identity > 1e-9 * momentum))),
-        "not separated but e != 0": int(np.sum(~separated & (e != 0))),
+        **invariants,
         "not separated, by model": {k: int(np.sum(~separated & (kinds == k))) for k in KINDS},
     }
 

@@ -508,7 +508,7 @@ def _check_dataset(i, v0, restitution, sigma):
     for name, ok, what in checks:
         if name in arrays and not np.all(ok(arrays[name])):
             j = int(np.argmin(ok(arrays[name])))
-            raise ValueError(f"`{name}`{where} must be {what}; element {j} is {arrays[name][j]!r}")
+            raise ValueError(f"`{name}`{where} must be {what}; element {j} is {float(arrays[name][j])!r}")
     return arrays["v0"], arrays["restitution"], arrays.get("sigma")
 
 

@@ -154,3 +154,76 @@ def check_recovery(table3, method):
         assert np.all(np.asarray(fit.residuals)[k:] == 0)
         assert float(fit.rms) < 1e-6
         assert isinstance(fit.model, jc.NonNewtonianDashpot)
+
+
+def collision_invariants(out, mass, v0, stiffness, alpha) -> dict:
+    """Counts of rows breaking each invariant a `Collision` must satisfy, whatever the input (SI
+    units; arrays of one row per collision). Every count should be 0. Shared by the property tests
+    and `benchmarks/physical_range_sweep.py`."""
+    names = [f.name for f in dataclasses.fields(out) if f.name not in ("separated", "num_steps")]
+    f = {name: np.asarray(getattr(out, name)) for name in names}
+    separated = np.asarray(out.separated)
+    e = f["restitution"]
+    momentum = mass * v0
+    identity = np.abs(f["impulse_repulsive"] - f["impulse_attractive"] - momentum * (1 + e))
+    bound = (5.0 * mass * v0**2 / (4.0 * stiffness)) ** 0.4
+    return {
+        "non-finite": int(np.sum(~np.all([np.isfinite(x) for x in f.values()], axis=0))),
+        "e outside [0, 1]": int(np.sum((e < 0) | (e > 1))),
+        "repulsive_time > contact_time": int(np.sum(f["repulsive_time"] > f["contact_time"] * (1 + 1e-12))),
+        "max_force < 0": int(np.sum(f["max_force"] < 0)),
+        "max_overlap above the elastic bound": int(
+            np.sum((alpha == 1.5) & (f["max_overlap"] > bound * (1 + 1e-9)))
+        ),
+        "momentum identity off by > 1e-9 m*v0": int(np.sum(separated & (identity > 1e-9 * momentum))),
+        "not separated but e != 0": int(np.sum(~separated & (e != 0))),
+    }
+
+
+# The physical range of issue 6, as (name: (α, β, γ or None for the dashpot's n, share of rows)).
+KINDS = {
+    "nonnewtonian": (1.5, 1.0, None, 0.4),
+    "kuwabara-kono": (1.5, 0.5, 1.0, 0.15),
+    "tsuji": (1.5, 0.25, 1.0, 0.15),
+    "lee-herrmann": (1.5, 0.0, 1.0, 0.15),
+    "linear": (1.0, 0.0, 1.0, 0.15),
+}
+
+
+def physical_rows(unit, kind) -> dict:
+    """Rows of sphere-on-wall collisions over the whole physical range, from `unit` (shape (n, 6),
+    values in [0, 1]) and `kind` (n indices into `KINDS`). SI units:
+
+    - v0 log-uniform in [1e-4, 50] m/s, E* in [1e6, 1e12] Pa, R in [1e-5, 0.1] m, ρ in
+      [100, 20000] kg/m³ (m* = ρ·4/3·π·R³);
+    - the non-Newtonian dashpot: μ log-uniform in [1, 1e9], n uniform in [0.1, 2.5];
+    - the other models: C from a dimensionless damping Λ log-uniform in [1e-4, 1e2] (EQUATIONS.md,
+      "Scaling"), deep into the over-damped range; the linear spring takes the stiffness of the
+      Hertz contact at its elastic maximum overlap.
+
+    Returns a dict of float arrays: v0, mass, radius, modulus, alpha, beta, gamma, damping,
+    stiffness (K), for `jc.PowerLaw(alpha, beta, gamma, damping, stiffness)`.
+    """
+    unit, kind = np.asarray(unit, float), np.asarray(kind)
+    logu = lambda col, lo, hi: np.exp(np.log(lo) + unit[:, col] * np.log(hi / lo))  # noqa: E731
+    params = np.array([KINDS[k][:3] for k in KINDS], dtype=float)[kind]
+    alpha, beta, gamma = params.T
+    nn = kind == list(KINDS).index("nonnewtonian")
+    gamma = np.where(nn, 0.1 + 2.4 * unit[:, 5], 1.0)
+    v0, modulus, radius, density = (
+        logu(0, 1e-4, 50),
+        logu(1, 1e6, 1e12),
+        logu(2, 1e-5, 0.1),
+        logu(3, 100, 2e4),
+    )
+    mass = density * 4.0 / 3.0 * np.pi * radius**3
+    hertz = 4.0 / 3.0 * modulus * np.sqrt(radius)
+    delta_h = (5.0 * mass * v0**2 / (4.0 * hertz)) ** 0.4
+    stiffness = np.where(alpha == 1.0, hertz * np.sqrt(delta_h), hertz)
+    length = (mass * v0**2 / stiffness) ** (1.0 / (1.0 + alpha))
+    damping = logu(4, 1e-4, 1e2) * mass * v0 ** (2.0 - gamma) / length ** (1.0 + beta)
+    damping = np.where(nn, 4.0 * np.pi * logu(4, 1.0, 1e9), damping)
+    return dict(
+        v0=v0, mass=mass, radius=radius, modulus=modulus, alpha=alpha, beta=beta, gamma=gamma,
+        damping=damping, stiffness=stiffness,
+    )  # fmt: skip

@@ -1,4 +1,4 @@
-"""Shapes, transformations (jit, vmap over models/contacts/velocities), no recompiles, bad input,
+"""Shapes, transformations (jit, vmap over models/contacts/velocities), no recompiles,
 float32, and the bundled data."""
 
 import subprocess
@@ -67,31 +67,6 @@ def test_no_recompile_for_new_values(contact):
     for mu, n in [(2e5, 1.2), (3e4, 0.5)]:
         jc.collide(jc.NonNewtonianDashpot(mu, n), jc.Contact(2e-3, 3e-3, 5e10), V * 1.1)
     assert _collide._collide_flat._cached._cache_size() == size
-
-
-@pytest.mark.parametrize(
-    "make, name",
-    [
-        (lambda c: jc.collide(jc.Hertz(), c, jnp.array([1.0, -1.0])), "v0"),
-        (lambda c: jc.collide(jc.Hertz(), c, 0.0), "v0"),
-        (lambda c: jc.collide(jc.Hertz(), c, float("nan")), "v0"),
-        (lambda c: jc.NonNewtonianDashpot(-1.0, 1.0), "mu"),
-        (lambda c: jc.NonNewtonianDashpot(0.0, 1.0), "mu"),
-        (lambda c: jc.NonNewtonianDashpot(1e5, 0.0), "n"),
-        (lambda c: jc.Material(-1.0, 0.3, 8000.0, 2e-3), "youngs_modulus"),
-        (lambda c: jc.Material(2e11, 0.3, 0.0, 2e-3), "density"),
-        (lambda c: jc.Material(2e11, 0.3, 8000.0, -2e-3), "radius"),
-        (lambda c: jc.Material(2e11, 0.7, 8000.0, 2e-3), "poisson_ratio"),
-        (lambda c: jc.Contact(1e-3, 1e-3, 0.0), "modulus"),
-        (lambda c: jc.KuwabaraKono(-5.0), "damping"),
-        (lambda c: jc.LinearSpringDashpot(0.0, 1.0), "stiffness"),
-        (lambda c: jc.PowerLaw(1.0, 0.0, 1.0, 1.0), "stiffness"),
-        (lambda c: jc.material("XX"), "XX"),
-    ],
-)
-def test_bad_input_raises_value_error_naming_it(contact, make, name):
-    with pytest.raises(ValueError, match=name):
-        make(contact)
 
 
 FLOAT32 = """

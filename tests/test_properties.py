@@ -1,0 +1,98 @@
+"""Property-based tests (hypothesis) over the whole physical range of issue 6: any sphere on a wall
+with any of the models, `tests/helpers.py: physical_rows`. Each example is a batch of 8 rows run in
+one compiled call, so the examples share a compilation; the large sweep is
+`benchmarks/physical_range_sweep.py`."""
+
+import diffrax
+from hypothesis import given, HealthCheck, settings
+import hypothesis.strategies as st
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from helpers import collision_invariants, KINDS, physical_rows
+import jaxcontact as jc
+
+BATCH = 8
+SETTINGS = settings(
+    max_examples=12, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+rows_strategy = st.lists(
+    st.tuples(st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6), st.integers(0, len(KINDS) - 1)),
+    min_size=BATCH,
+    max_size=BATCH,
+)
+
+
+def _rows(drawn):
+    unit = np.array([u for u, _ in drawn])
+    kind = np.array([k for _, k in drawn])
+    return physical_rows(unit, kind)
+
+
+def _model(r):
+    return jc.PowerLaw(r["alpha"], r["beta"], r["gamma"], r["damping"], r["stiffness"])
+
+
+def _one(r, **options):
+    contact = jc.Contact(r["mass"], r["radius"], r["modulus"])
+    return jax.tree_util.tree_map(lambda x: x[0], jc.collide(_model(r), contact, r["v0"][None], **options))
+
+
+_run = jax.jit(jax.vmap(_one))
+
+
+@jax.jit
+def _gradients(rows):
+    """∂e/∂(log C, γ) for every row, by forward mode."""
+
+    def e(theta, r):
+        r = dict(r, damping=jnp.exp(theta[0]), gamma=theta[1])
+        return _one(r, adjoint=diffrax.ForwardMode()).restitution
+
+    def one(r):
+        return jax.jacfwd(e)(jnp.stack([jnp.log(r["damping"]), r["gamma"]]), r)
+
+    return jax.vmap(one)(rows)
+
+
+def _jnp(rows):
+    return {k: jnp.asarray(v) for k, v in rows.items()}
+
+
+@SETTINGS
+@given(rows_strategy)
+def test_invariants_hold_and_results_do_not_depend_on_the_batch(drawn):
+    rows = _rows(drawn)
+    out = _run(_jnp(rows))
+    counts = collision_invariants(out, rows["mass"], rows["v0"], rows["stiffness"], rows["alpha"])
+    assert all(v == 0 for v in counts.values()), (counts, rows)
+    assert np.all(np.asarray(out.restitution_no_attraction) <= 1.0)
+    # The same rows in the reverse order: each row's results are its own.
+    back = _run(_jnp({k: v[::-1] for k, v in rows.items()}))
+    for name in ("restitution", "contact_time", "max_overlap", "max_force"):
+        a, b = np.asarray(getattr(out, name)), np.asarray(getattr(back, name))[::-1]
+        np.testing.assert_allclose(a, b, rtol=1e-12, err_msg=name)
+
+
+@SETTINGS
+@given(rows_strategy, st.floats(-2.0, 2.0), st.floats(-3.0, 3.0))
+def test_scaling_law(drawn, log_q, log_s):
+    """v0 → q·v0, K → s·q²·K, m* → s·m*, C → s·q^(2-γ)·C keep D and Λ (EQUATIONS.md, "Scaling"):
+    the same restitution, and times divided by q."""
+    rows = _rows(drawn)
+    q, s = 10.0**log_q, 10.0**log_s
+    scaled = dict(rows, v0=q * rows["v0"], stiffness=s * q**2 * rows["stiffness"], mass=s * rows["mass"])
+    scaled["damping"] = s * q ** (2.0 - rows["gamma"]) * rows["damping"]
+    a, b = _run(_jnp(rows)), _run(_jnp(scaled))
+    np.testing.assert_array_equal(np.asarray(a.separated), np.asarray(b.separated))
+    np.testing.assert_allclose(np.asarray(b.restitution), np.asarray(a.restitution), atol=1e-7)
+    np.testing.assert_allclose(q * np.asarray(b.contact_time), np.asarray(a.contact_time), rtol=1e-7)
+
+
+@settings(max_examples=4, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(rows_strategy)
+def test_gradients_are_finite(drawn):
+    jacobian = np.asarray(_gradients(_jnp(_rows(drawn))))
+    assert jacobian.shape == (BATCH, 2)
+    assert np.all(np.isfinite(jacobian)), jacobian
