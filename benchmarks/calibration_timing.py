@@ -18,21 +18,14 @@ Prints its figures and appends them, with the machine, to `benchmarks/RESULTS.md
 Run: `.venv/bin/python benchmarks/calibration_timing.py` (or `make bench`).
 """
 
-import datetime
-import json
 import math
-import os
-import pathlib
-import platform
 import statistics
-import subprocess
-import sys
-import textwrap
 import time
 
 import jax
 
 jax.config.update("jax_enable_x64", True)
+from _common import Log, run_json, TWO_CPU_DEVICES  # noqa: E402
 from _scipy_route import restitution as scipy_restitution  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.optimize import least_squares  # noqa: E402
@@ -41,7 +34,6 @@ import jaxcontact as jc  # noqa: E402
 
 REPEATS = 5
 SIGMA = 0.005
-RESULTS = pathlib.Path(__file__).parent / "RESULTS.md"
 
 
 def generated_from_table3():
@@ -79,14 +71,9 @@ def _scipy_fit(contact, v0, e, start):
 
 
 def main():
-    lines = []
-
-    def say(text):
-        print(text, flush=True)
-        lines.append(text)
-
-    machine = f"{platform.machine()} {platform.processor() or ''}, {os.cpu_count()} cores".replace(" ,", ",")
-    say(f"machine: {machine}; {jax.device_count()} {jax.default_backend()} device(s); jax {jax.__version__}")
+    log = Log(__file__)
+    say = log.say
+    log.machine()
     say("data: generated from Table 3 (11 materials on SS, 12 points over 0.8-2.6 m/s, noise σ = 0.005)")
     contacts, v0, data = generated_from_table3()
     abbrs = list(data)
@@ -177,10 +164,8 @@ def main():
         )
 
     # 5. the batch over 2 forced CPU devices
-    code = textwrap.dedent(
-        f"""
-        import json, statistics, sys, time
-        sys.path.insert(0, {str(pathlib.Path(__file__).parent)!r})
+    code = f"""
+        import json, statistics, time
         import jax
         jax.config.update("jax_enable_x64", True)
         import numpy as np
@@ -204,23 +189,17 @@ def main():
             result[name + "_theta"] = np.asarray(cal.params).tolist()
         print(json.dumps(result))
         """
-    )
-    env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=2")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
-    if proc.returncode == 0:
-        r = json.loads(proc.stdout.strip().splitlines()[-1])
+    r, error = run_json(code, env=TWO_CPU_DEVICES)
+    if r is not None:
         diff = float(np.max(np.abs(np.array(r["mesh_theta"]) - np.array(r["one_theta"]))))
         say(
             f"5. LM batch over 2 forced CPU devices: {r['mesh']:.2f} s against {r['one']:.2f} s on one "
             f"(median of {REPEATS}) = {r['one'] / r['mesh']:.2f}x; parameters differ by at most {diff:.1e}"
         )
     else:
-        say(f"5. LM batch over 2 forced CPU devices: failed: {proc.stderr.strip().splitlines()[-1]}")
+        say(f"5. LM batch over 2 forced CPU devices: failed: {error}")
 
-    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    with RESULTS.open("a", encoding="utf-8") as f:
-        f.write(f"\n## calibration_timing.py, {stamp}\n\n```\n" + "\n".join(lines) + "\n```\n")
-    print(f"appended to {RESULTS}")
+    log.append()
 
 
 if __name__ == "__main__":

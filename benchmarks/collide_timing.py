@@ -21,21 +21,15 @@ Prints its figures and appends them, with the machine, to `benchmarks/RESULTS.md
 Run: `.venv/bin/python benchmarks/collide_timing.py` (or `make bench`).
 """
 
-import datetime
-import json
 import math
-import os
-import pathlib
-import platform
 import statistics
-import subprocess
-import sys
 import textwrap
 import time
 
 import jax
 
 jax.config.update("jax_enable_x64", True)
+from _common import Log, run_json, TWO_CPU_DEVICES  # noqa: E402
 from _scipy_route import restitution as scipy_restitution  # noqa: E402
 import diffrax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
@@ -49,7 +43,6 @@ N = 10_000
 N_SCIPY = 300
 REPEATS = 5
 TARGET_ERROR = 1e-7
-RESULTS = pathlib.Path(__file__).parent / "RESULTS.md"
 SETUP = """
 import jax
 jax.config.update("jax_enable_x64", True)
@@ -115,30 +108,11 @@ def _floor(model, contact, rtol):
     return jax.jit(lambda v: jax.lax.map(jax.vmap(one), v.reshape(-1, 100)))
 
 
-def _subprocess(code, *args, env=None):
-    """Run `code` in a fresh Python with `args`; (its last stdout line parsed as JSON, None), or
-    (None, the last line of its error)."""
-    proc = subprocess.run(
-        [sys.executable, "-c", textwrap.dedent(code), *map(str, args)],
-        capture_output=True,
-        text=True,
-        env=env,
-    )
-    if proc.returncode != 0:
-        return None, (proc.stderr.strip().splitlines() or ["no output"])[-1]
-    return json.loads(proc.stdout.strip().splitlines()[-1]), None
-
-
 def main():
-    lines = []
-
-    def say(text):
-        print(text, flush=True)
-        lines.append(text)
-
+    log = Log(__file__)
+    say = log.say
     contact, model, v0 = _setup()
-    machine = f"{platform.machine()} {platform.processor() or ''}, {os.cpu_count()} cores".replace(" ,", ",")
-    say(f"machine: {machine}; {jax.device_count()} {jax.default_backend()} device(s); jax {jax.__version__}")
+    log.machine()
     x = jnp.asarray(v0)
     tight = np.asarray(jc.collide(model, contact, x, rtol=1e-12, atol=1e-14, max_steps=4096).restitution)
 
@@ -283,7 +257,7 @@ def main():
         ("velocities", 10**6, 5),
         ("grid", 10**6, 5),
     ):
-        result, error = _subprocess(measure, kind, n, repeats)
+        result, error = run_json(measure, kind, n, repeats)
         label = f"{n:.0e} velocities" if kind == "velocities" else "100 μ × 10^4 v0 grid"
         if result is None:
             say(f"4. {label}: failed: {error}")
@@ -322,7 +296,7 @@ def main():
         e = np.asarray(out.restitution, float).tolist()
         print(json.dumps(dict(steady=statistics.median(runs), e=e, steps=float(out.num_steps.mean()))))
         """
-    result, error = _subprocess(code32)
+    result, error = run_json(code32)
     if result is not None:
         err32 = float(np.max(np.abs(np.array(result["e"]) - tight)))
         say(
@@ -350,8 +324,7 @@ def main():
         print(json.dumps(runs))
         """
     )
-    env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=2")
-    result, error = _subprocess(code, env=env)
+    result, error = run_json(code, env=TWO_CPU_DEVICES)
     if result is not None:
         say(
             f"7. mesh of 2 forced CPU devices: {result['mesh']:.3f} s for 10^4 against {result['one']:.3f} s "
@@ -360,10 +333,7 @@ def main():
     else:
         say(f"7. mesh of 2 CPU devices: failed: {error}")
 
-    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    with RESULTS.open("a", encoding="utf-8") as f:
-        f.write(f"\n## collide_timing.py, {stamp}\n\n```\n" + "\n".join(lines) + "\n```\n")
-    print(f"appended to {RESULTS}")
+    log.append()
 
 
 if __name__ == "__main__":

@@ -19,7 +19,6 @@ them to `benchmarks/RESULTS.md`.
 Run: `.venv/bin/python benchmarks/physical_range_sweep.py [N]` (default 10^5).
 """
 
-import datetime
 import pathlib
 import sys
 import time
@@ -33,9 +32,9 @@ import numpy as np  # noqa: E402
 import jaxcontact as jc  # noqa: E402
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent.parent / "tests"))
-from helpers import collision_invariants, KINDS, physical_rows  # noqa: E402
+from _common import Log  # noqa: E402
 
-RESULTS = pathlib.Path(__file__).parent / "RESULTS.md"
+from helpers import collision_invariants, KINDS, physical_rows  # noqa: E402
 
 
 def draw(n, seed=0):
@@ -76,14 +75,13 @@ def main():
     out = jax.block_until_ready(_run({k: jnp.asarray(v) for k, v in rows.items()}))
     seconds = time.perf_counter() - t
     counts = check(rows, kinds, out)
-    lines = [f"{n} random rows (seed 0), one batched call: {seconds:.1f} s including the compile"]
-    lines += [f"  {k}: {v}" for k, v in counts.items()]
+    log = Log(__file__)
+    log.say(f"{n} random rows (seed 0), one batched call: {seconds:.1f} s including the compile")
+    for k, v in counts.items():
+        log.say(f"  {k}: {v}")
     steps = np.asarray(out.num_steps)
-    lines.append(f"  solver steps per collision: median {np.median(steps):.0f}, max {steps.max()}")
-    print("\n".join(lines))
-    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    with RESULTS.open("a", encoding="utf-8") as f:
-        f.write(f"\n## physical_range_sweep.py, {stamp}\n\n```\n" + "\n".join(lines) + "\n```\n")
+    log.say(f"  solver steps per collision: median {np.median(steps):.0f}, max {steps.max()}")
+    log.append()
 
 
 if __name__ == "__main__":

@@ -340,16 +340,19 @@ def _fit_one(theta0, family, contact, data, config):
 
 @eqx.filter_jit
 def _fit_batch(theta0, family, contact, data, config, mesh=None):
-    """One fit per dataset (the leading axis), vmapped; with `mesh`, GSPMD splits the datasets over
-    its devices (their number a multiple of the device count)."""
+    """One fit per dataset (the leading axis), vmapped. With `mesh`, the datasets are padded to a
+    multiple of its device count (with copies of the last one) and GSPMD splits them over it."""
     inputs = (theta0, family, contact, data)
-    if mesh is not None:
-        sharding = NamedSharding(mesh, PartitionSpec(mesh.axis_names[0]))
-        inputs = jax.lax.with_sharding_constraint(inputs, sharding)
+    if mesh is None:
+        return jax.vmap(_fit_one, in_axes=(0, 0, 0, 0, None))(*inputs, config)
+    count = theta0.shape[0]
+    extra = (-count) % mesh.size
+    inputs = jtu.tree_map(lambda x: jnp.concatenate([x, jnp.repeat(x[-1:], extra, axis=0)]), inputs)
+    sharding = NamedSharding(mesh, PartitionSpec(mesh.axis_names[0]))
+    inputs = jax.lax.with_sharding_constraint(inputs, sharding)
     out = jax.vmap(_fit_one, in_axes=(0, 0, 0, 0, None))(*inputs, config)
-    if mesh is not None:
-        out = jax.lax.with_sharding_constraint(out, sharding)
-    return out
+    out = jax.lax.with_sharding_constraint(out, sharding)
+    return jtu.tree_map(lambda x: x[:count], out)
 
 
 class Calibration(eqx.Module):
@@ -622,14 +625,7 @@ def calibrate_batch(
         steps=jnp.asarray(steps),
         tol=jnp.asarray(tol, dtype),
     )
-    if mesh is None:
-        out = _fit_batch(theta0, family, contact, batch, config)
-    else:
-        # Pad the datasets to a multiple of the device count with copies of the last one.
-        extra = (-count) % mesh.size
-        grow = lambda x: jnp.concatenate([x, jnp.repeat(x[-1:], extra, axis=0)])  # noqa: E731
-        inputs = jtu.tree_map(grow, (theta0, family, contact, batch))
-        out = jtu.tree_map(lambda x: x[:count], _fit_batch(*inputs, config, mesh))
+    out = _fit_batch(theta0, family, contact, batch, config, mesh)
     theta = out["theta"]
     fitted_model = jtu.tree_map(stack, *[_decode(m, t) for m, t in zip(models, theta, strict=True)])
     return Calibration(

@@ -453,8 +453,10 @@ def _pad(flat, size):
     return (jnp.concatenate([flat, jnp.repeat(fill, pad)]) if pad else flat), pad
 
 
-def _prepare(model, contact, v0):
-    """Check inputs and cast every floating leaf to the computation's dtype (that of `v0`)."""
+def _prepare(model, contact, v0, solver_options):
+    """Check inputs and cast every floating leaf to the computation's dtype (that of `v0`); the
+    solver options with their tolerances traced in that dtype."""
+    options = SolverOptions(**solver_options)
     if not isinstance(model, AbstractForceModel):
         raise TypeError(f"`model` must be a jaxcontact force model, got {type(model).__name__}")
     if not isinstance(contact, Contact):
@@ -463,7 +465,7 @@ def _prepare(model, contact, v0):
     v0 = jnp.asarray(v0)
     dtype = v0.dtype if jnp.issubdtype(v0.dtype, jnp.floating) else jnp.result_type(float)
     model, contact = _cast((model, contact), dtype)
-    return model, contact, v0.astype(dtype)
+    return model, contact, v0.astype(dtype), options.traced(dtype)
 
 
 def _cast(tree, dtype):
@@ -515,9 +517,7 @@ def collide(
     not separate within the budget is flagged by `separated = False` and has restitution 0.
     """
     _check_batching(chunk_size, mesh)
-    options = SolverOptions(**solver_options)
-    model, contact, v0 = _prepare(model, contact, v0)
-    options = options.traced(v0.dtype)
+    model, contact, v0, options = _prepare(model, contact, v0, solver_options)
     devices = 1 if mesh is None else mesh.size
     layout = _layout(v0.size, chunk_size, devices)
     flat, pad = _pad(v0.reshape(-1), devices * layout[0] * layout[1])
@@ -573,9 +573,7 @@ def trajectory(
     """
     if not isinstance(n, int) or n < 2:
         raise ValueError(f"`n` must be an integer ≥ 2, got {n!r}")
-    options = SolverOptions(**solver_options)
-    model, contact, v0 = _prepare(model, contact, v0)
-    options = options.traced(v0.dtype)
+    model, contact, v0, options = _prepare(model, contact, v0, solver_options)
     out = _trajectory_flat(model, contact, v0.reshape(-1), options, n)
     return jtu.tree_map(lambda x: x.reshape(v0.shape + (n,)), out)
 
