@@ -16,9 +16,18 @@ at most the elastic bound (Hertz rows); for separated rows, the momentum identit
 I_rep - I_att = m*·v0·(1 + e); for rows that did not separate, e = 0. Prints the counts, and appends
 them to `benchmarks/RESULTS.md`.
 
+Then it checks that the non-separations are real (not an artefact of our solver): for a random
+sample of the rows that did not separate, and of those that did, scipy's LSODA stepper (rtol
+1e-10) integrates the same dimensionless problem over the same budget of 1000 time scales T, and the
+two verdicts are compared. For the linear spring-dashpot the verdict has a closed form: the
+dimensionless oscillator ξ'' + Λξ' + ξ = 0 returns to ξ = 0 if and only if Λ < 2, with
+e = exp(-πΛ/√(4 - Λ²)). (A rebound slower than 100·atol·v0 = 1e-8·v0 counts as not separated, in
+`collide` and in the scipy check alike: see `Collision.separated`.)
+
 Run: `.venv/bin/python benchmarks/physical_range_sweep.py [N]` (default 10^5).
 """
 
+import functools
 import pathlib
 import sys
 import time
@@ -28,6 +37,7 @@ import jax
 jax.config.update("jax_enable_x64", True)
 import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
+from scipy.integrate import LSODA  # noqa: E402
 
 import jaxcontact as jc  # noqa: E402
 
@@ -45,12 +55,12 @@ def draw(n, seed=0):
     return physical_rows(rng.uniform(size=(n, 6)), kind), np.array(list(KINDS))[kind]
 
 
-@jax.jit
-def _run(rows):
+@functools.partial(jax.jit, static_argnames="max_steps")
+def _run(rows, max_steps=512):
     def one(r):
         model = jc.PowerLaw(r["alpha"], r["beta"], r["gamma"], r["damping"], r["stiffness"])
         contact = jc.Contact(r["mass"], r["radius"], r["modulus"])
-        return jc.collide(model, contact, r["v0"][None])
+        return jc.collide(model, contact, r["v0"][None], max_steps=max_steps)
 
     out = jax.lax.map(one, rows, batch_size=128)
     return jax.tree_util.tree_map(lambda x: x[:, 0], out)
@@ -68,6 +78,82 @@ def check(rows, kinds, out):
     }
 
 
+def scaled_group(rows):
+    """Λ = C·D^(1+β)·v0^(γ-2)/m* of each row, D = (m*·v0²/K)^(1/(1+α)) (EQUATIONS.md, "Scaling")."""
+    length = (rows["mass"] * rows["v0"] ** 2 / rows["stiffness"]) ** (1.0 / (1.0 + rows["alpha"]))
+    return (
+        rows["damping"] * length ** (1.0 + rows["beta"]) * rows["v0"] ** (rows["gamma"] - 2.0) / rows["mass"]
+    )
+
+
+def scipy_separates(alpha, beta, gamma, lam, budget=1e3, max_steps=20000):
+    """Whether ξ'' = -ξ^α - Λ·ξ^β·sign(ξ')|ξ'|^γ (ξ clamped at 0), from ξ = 0, ξ' = 1, returns to
+    ξ = 0 within `budget` time scales (scipy's LSODA stepper, rtol 1e-10): True, False, or None if
+    it took more than `max_steps` steps (a stuck sphere with γ < 1 chatters about ξ' = 0)."""
+
+    def rhs(t, y):
+        xi = max(y[0], 0.0)
+        return [y[1], -(xi**alpha) - lam * xi**beta * np.sign(y[1]) * abs(y[1]) ** gamma]
+
+    solver = LSODA(rhs, 0.0, [0.0, 1.0], budget, rtol=1e-10, atol=1e-14)
+    for _ in range(max_steps):
+        if solver.status != "running":
+            return False
+        solver.step()
+        if solver.y[0] < 0.0:
+            # As in `collide`: a crossing slower than 100·atol is numerical creep, not a rebound.
+            return bool(-solver.y[1] > 1e-8)
+    return None
+
+
+def verify_non_separations(rows, kinds, out, sample=200, seed=1):
+    """Compare our separated flags with scipy's on a random sample of each verdict, and with the
+    closed form for the linear spring-dashpot rows. Returns lines to print."""
+    rng = np.random.default_rng(seed)
+    separated = np.asarray(out.separated)
+    lam = scaled_group(rows)
+    lines = []
+    for verdict in (False, True):
+        pool = np.flatnonzero(separated == verdict)
+        picked = rng.choice(pool, min(sample, pool.size), replace=False)
+        verdicts = [
+            scipy_separates(rows["alpha"][i], rows["beta"][i], rows["gamma"][i], lam[i]) for i in picked
+        ]
+        agree = sum(v is verdict for v in verdicts)
+        undecided = sum(v is None for v in verdicts)
+        disagree = np.array([i for i, v in zip(picked, verdicts, strict=True) if v is (not verdict)], int)
+        lines.append(
+            f"  scipy agrees on {agree}/{picked.size} sampled rows that "
+            f"{'separated' if verdict else 'did not separate'}, undecided (over 20000 steps) on {undecided}; "
+            f"disagrees on {disagree.size}: {sorted(set(kinds[disagree].tolist()))}"
+        )
+        if disagree.size and not verdict:
+            # Rows that ran out of steps while creeping out: do they separate with 8 times the budget?
+            again = _run({k: jnp.asarray(v[disagree]) for k, v in rows.items()}, max_steps=4096)
+            lines.append(
+                f"    with max_steps=4096 instead of 512, {int(np.sum(again.separated))} of them separate, "
+                f"with e at most {float(np.max(again.restitution)):.2e}"
+            )
+    # The linear spring-dashpot: e = exp(-πΛ/√(4 - Λ²)) for Λ < 2, and no return for Λ ≥ 2. Our
+    # flag must say e > 100·atol = 1e-8, but for a closed-form e within 1% of that floor.
+    linear = kinds == "linear"
+    exact = np.exp(-np.pi * lam / np.sqrt(np.maximum(4.0 - lam**2, 1e-300)))[linear]
+    clear = np.abs(np.log(np.maximum(exact, 1e-300) / 1e-8)) > 0.01
+    wrong = int(np.sum(clear & ((exact > 1e-8) != separated[linear])))
+    e = np.asarray(out.restitution)[linear]
+    lines.append(
+        f"  linear spring-dashpot rows whose flag differs from the closed form: {wrong}/{linear.sum()}; "
+        f"max |e - exp(-πΛ/√(4 - Λ²))| where separated: {np.max(np.abs(e - exact)[separated[linear]]):.2e}"
+    )
+    steps = np.asarray(out.num_steps)[~separated]
+    if steps.size:
+        lines.append(
+            f"  solver steps of the rows that did not separate: median {np.median(steps):.0f}, "
+            f"max {steps.max()}"
+        )
+    return lines
+
+
 def main():
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 10**5
     rows, kinds = draw(n)
@@ -81,6 +167,11 @@ def main():
         log.say(f"  {k}: {v}")
     steps = np.asarray(out.num_steps)
     log.say(f"  solver steps per collision: median {np.median(steps):.0f}, max {steps.max()}")
+    t = time.perf_counter()
+    lines = verify_non_separations(rows, kinds, out)
+    log.say(f"Are the non-separations real? (scipy reference, {time.perf_counter() - t:.0f} s)")
+    for line in lines:
+        log.say(line)
     log.append()
 
 

@@ -10,6 +10,39 @@ import time
 from ._files import write_atomic
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, with usage errors as one line on stderr and exit status 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def _integer(minimum: int):
+    """An argparse type: an integer ≥ `minimum`."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}, got {text!r}")
+        return value
+
+    return parse
+
+
+def _positive(text: str) -> float:
+    """An argparse type: a finite float > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (value > 0 and value != float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return value
+
+
 def _enable_x64():
     import jax
 
@@ -262,8 +295,6 @@ def _generate(args) -> int:
 
     contact, described = _contact(args)
     mu, n, source = _nonnewtonian_parameters(args)
-    if args.sigma is not None and not (np.isfinite(args.sigma) and args.sigma > 0):
-        raise ValueError(f"--sigma must be > 0, got {args.sigma!r}")
     v0 = _velocities(args.v)
     e = np.asarray(jc.collide(jc.NonNewtonianDashpot(mu, n), contact, jnp.asarray(v0)).restitution)
     comments = [
@@ -466,7 +497,7 @@ def _add_parameter_arguments(p, velocities: str):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="jaxcontact",
         description="Normal impacts of spheres with DEM contact force models (Alizadeh et al. 2013), in JAX. "
         "SI units throughout; computations in float64.",
@@ -488,7 +519,7 @@ def build_parser() -> argparse.ArgumentParser:
         "the stainless steel 304 plate with the paper's Table 3 parameters; write a CSV and a PNG.",
     )
     demo.add_argument("--out", default="out", help="output folder (default: out)")
-    demo.add_argument("--points", type=int, default=200, help="velocities per curve (default: 200)")
+    demo.add_argument("--points", type=_integer(2), default=200, help="velocities per curve (default: 200)")
     demo.set_defaults(func=_demo)
 
     fit = sub.add_parser(
@@ -513,8 +544,10 @@ def build_parser() -> argparse.ArgumentParser:
     fit.add_argument("--mu0", type=float, help="starting mu, N m^-1 (m/s)^-n (default: from the data)")
     fit.add_argument("--n0", type=float, help="starting n (default: 1)")
     fit.add_argument("--damping0", type=float, help="starting damping for the other models, SI")
-    fit.add_argument("--steps", type=int, default=None, help="iteration budget (default: 100 lm, 200 optax)")
-    fit.add_argument("--tol", type=float, default=1e-8, help="tolerance on the parameters (default 1e-8)")
+    fit.add_argument(
+        "--steps", type=_integer(1), default=None, help="iteration budget (default: 100 lm, 200 optax)"
+    )
+    fit.add_argument("--tol", type=_positive, default=1e-8, help="tolerance on the parameters (default 1e-8)")
     fit.add_argument("--json", help="write the result as JSON here")
     fit.add_argument("--plot", help="write a PNG of data, fitted curve and residuals here")
     fit.set_defaults(func=_fit)
@@ -551,7 +584,7 @@ def build_parser() -> argparse.ArgumentParser:
         "PP's constants) is replaced by labelled assumptions, printed first. About 2 minutes on 2 cores.",
     )
     rep.add_argument("--out", default="out", help="output folder (default: out)")
-    rep.add_argument("--points", type=int, default=120, help="velocities per curve (default: 120)")
+    rep.add_argument("--points", type=_integer(2), default=120, help="velocities per curve (default: 120)")
     rep.set_defaults(func=_reproduce)
 
     gen = sub.add_parser(
@@ -563,7 +596,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_contact_arguments(gen)
     _add_parameter_arguments(gen, velocities="0.8:2.6:12")
-    gen.add_argument("--sigma", type=float, help="standard deviation of Gaussian noise added to e")
+    gen.add_argument("--sigma", type=_positive, help="standard deviation of Gaussian noise added to e")
     gen.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
     gen.add_argument("--out", required=True, help="CSV file to write")
     gen.set_defaults(func=_generate)

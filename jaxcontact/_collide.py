@@ -63,7 +63,9 @@ class Collision(eqx.Module):
         times the velocity change over each phase; `impulse_repulsive - impulse_attractive`
         = m*·v0·(1 + e).
     - `separated`: whether δ returned to 0 within the budget (`max_steps` per phase and
-        `max_scaled_time`).
+        `max_scaled_time`) with a rebound speed the solve resolves: one below 100·atol·v0 counts
+        as not separated. (An over-damped overlap that creeps towards 0 without reaching it
+        crosses 0 numerically once it is below atol, at a speed of the order of the error.)
     - `num_steps`: the number of accepted solver steps, all phases together.
     """
 
@@ -193,14 +195,31 @@ class _Scaled(eqx.Module):
 
 
 def _scale(model: AbstractForceModel, contact: Contact, v0):
-    """(problem, D in m, T in s, force scale in N) for one impact velocity v0 (m/s)."""
+    """(problem, D in m, T in s, force scale in N, valid) for one impact velocity v0 (m/s).
+
+    `valid` is False where a (traced, so unchecked) input is out of its domain: v0, m*, K or an
+    exponent not finite and positive, or the damping negative. The problem is then replaced by a
+    harmless elastic one, so that the element costs no more than any other and its derivatives stay
+    finite; [`collide`][] reports it as NaN."""
     alpha, beta, gamma = model.exponents()
     stiffness = model.stiffness(contact)
     damping = model.damping_coefficient(contact)
     mass = contact.mass
+    positive = lambda x: jnp.isfinite(x) & (x > 0)  # noqa: E731
+    valid = positive(v0) & positive(mass) & positive(stiffness) & positive(alpha) & positive(gamma)
+    valid = valid & jnp.isfinite(beta) & (beta >= 0) & jnp.isfinite(damping) & (damping >= 0)
+    # Out-of-domain values are swapped out before use (not after), so that no NaN reaches a
+    # derivative of the valid elements. Python-number exponents stay static (`power`'s fast paths).
+
+    def safe(x, fill):
+        return x if isinstance(x, (int, float)) else jnp.where(valid, x, fill)
+
+    alpha, beta, gamma = safe(alpha, 1.5), safe(beta, 1.0), safe(gamma, 1.0)
+    v0, mass, stiffness, damping = safe(v0, 1.0), safe(mass, 1.0), safe(stiffness, 1.0), safe(damping, 0.0)
     length = (mass * v0**2 / stiffness) ** (1.0 / (1.0 + alpha))
     lam = damping * length ** (1.0 + beta) * v0 ** (gamma - 2.0) / mass
-    return _Scaled(alpha, beta, gamma, lam), length, length / v0, mass * v0**2 / length
+    problem = _Scaled(alpha, beta, gamma, lam)
+    return problem, length, length / v0, mass * v0**2 / length, valid
 
 
 def _phase(problem, options, dtype, phase, y0, t0, t1, root_finder):
@@ -224,13 +243,17 @@ def _phase(problem, options, dtype, phase, y0, t0, t1, root_finder):
         lambda y: y[0],
     ]
 
+    # diffrax pairs each condition with a Python 0.0 in a `lax.cond`, so the conditions must have
+    # JAX's default float dtype: float64 under x64 even when the solve runs in float32.
+    default = jnp.result_type(float)
+
     def first(t, y, args, **kwargs):
         del t, args, kwargs
-        return jax.lax.switch(phase, conditions, y)
+        return jax.lax.switch(phase, conditions, y).astype(default)
 
     def second(t, y, args, **kwargs):
         del t, args, kwargs
-        return jnp.where(phase == 0, y[1], 1.0)
+        return jnp.where(phase == 0, y[1], 1.0).astype(default)
 
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(problem.vector_field),
@@ -315,13 +338,17 @@ def _solve_scaled(problem: _Scaled, options: SolverOptions, dtype):
     y0, y1, y2, y3 = ys
     fired2 = fired[2] & compressed
     attracted = fired2 & (y2[0] > 0)
-    separated = (fired2 & ~attracted) | (attracted & fired[3])
     t_end = jnp.where(attracted, ts[3], ts[2])
     # The models only dissipate (the dashpot force opposes the motion), so at separation and at
     # the turn to attraction -1 ≤ ξ' ≤ 0 holds exactly; the clip keeps the integration error
     # (about 1e-7 at the defaults) from taking a nearly elastic restitution above 1, or a barely
     # separating one below 0.
     u_end = jnp.clip(jnp.where(attracted, y3[1], y2[1]), -1.0, 0.0)
+    # A crossing at a speed below the solve's resolution is the numerical end of an overlap that
+    # creeps towards 0 (over-damped), not a rebound.
+    _, atol, _ = options.tolerances(dtype)
+    resolved = -u_end > 100 * atol
+    separated = ((fired2 & ~attracted) | (attracted & fired[3])) & resolved
     # The state at the end of the repulsive phase (or of the budget, if it never ended).
     u_rep = jnp.where(fired2, jnp.clip(y2[1], -1.0, 0.0), y2[1])
     forces = jnp.stack([problem.force(y_start), problem.force(y0), problem.force(y1)])
@@ -341,19 +368,20 @@ def _solve_scaled(problem: _Scaled, options: SolverOptions, dtype):
 
 
 def _collide_one(model, contact, v0, options):
-    problem, length, time, force = _scale(model, contact, v0)
+    problem, length, time, force, valid = _scale(model, contact, v0)
     s = _solve_scaled(problem, options, v0.dtype)
     momentum = contact.mass * v0
+    nan = lambda x: jnp.where(valid, x, jnp.nan)  # noqa: E731
     return Collision(
-        restitution=s["restitution"],
-        restitution_no_attraction=s["restitution_no_attraction"],
-        contact_time=time * s["contact_time"],
-        repulsive_time=time * s["repulsive_time"],
-        max_overlap=length * s["max_overlap"],
-        max_force=force * s["max_force"],
-        impulse_repulsive=momentum * s["impulse_repulsive"],
-        impulse_attractive=momentum * s["impulse_attractive"],
-        separated=s["separated"],
+        restitution=nan(s["restitution"]),
+        restitution_no_attraction=nan(s["restitution_no_attraction"]),
+        contact_time=nan(time * s["contact_time"]),
+        repulsive_time=nan(time * s["repulsive_time"]),
+        max_overlap=nan(length * s["max_overlap"]),
+        max_force=nan(force * s["max_force"]),
+        impulse_repulsive=nan(momentum * s["impulse_repulsive"]),
+        impulse_attractive=nan(momentum * s["impulse_attractive"]),
+        separated=s["separated"] & valid,
         num_steps=s["num_steps"],
     )
 
@@ -512,9 +540,19 @@ def collide(
     A [`Collision`][] whose every field has the shape of `v0` (SI units: s, m, N, N s).
 
     Computations run in `v0`'s floating dtype (JAX's default float dtype for Python numbers or
-    integers). Non-positive or non-finite concrete `v0`, and invalid model or contact fields, raise
-    `ValueError` before anything is compiled; traced values are not checked. A collision that does
-    not separate within the budget is flagged by `separated = False` and has restitution 0.
+    integers). A collision that does not separate within the budget (`max_steps`, or
+    `max_scaled_time` contact-time scales: an over-damped one, say) is flagged by
+    `separated = False`, has restitution 0, and its times and impulses are those at the end of the
+    budget.
+
+    **Invalid input.** Concrete values are checked eagerly: a non-positive or non-finite `v0`, or
+    an invalid model or contact field, raises `ValueError` (naming the argument and the value)
+    before anything is compiled. Values traced under the user's own `jit`, `vmap` or `grad` cannot
+    be checked without a host round trip, so they follow *NaN + flag* semantics instead: where v0,
+    m*, the stiffness or an exponent is not finite and positive, or the damping is negative, every
+    float field of that collision is NaN and `separated` is False. Nothing is thrown from inside
+    `jit`, and the other collisions of the batch are unaffected (their values and derivatives).
+    Test `jnp.isnan(out.restitution)` to find them.
     """
     _check_batching(chunk_size, mesh)
     model, contact, v0, options = _prepare(model, contact, v0, solver_options)
@@ -526,7 +564,7 @@ def collide(
 
 
 def _trajectory_one(model, contact, v0, options, n):
-    problem, length, time, force = _scale(model, contact, v0)
+    problem, length, time, force, _ = _scale(model, contact, v0)
     t_end = _solve_scaled(problem, options, v0.dtype)["t_end"]
     rtol, atol, _ = options.tolerances(v0.dtype)
     ts = t_end * jnp.linspace(0.0, 1.0, n, dtype=v0.dtype)

@@ -74,6 +74,75 @@ CASES = [
     ("data file: v0 negative", _file("v0,restitution\n-1.0,0.9\n"), ["data.csv:2", "-1.0"]),
 ]
 
+# The command line: (what, arguments, files to write first as {name: text}, words its one line must
+# contain). "{tmp}" in an argument is the folder the files are in. Each runs as a subprocess.
+EXAMPLE = "data/example_LCS_on_SS_generated_from_table3.csv"
+CLI_CASES = [
+    ("no command", [], {}, ["required: command"]),
+    ("--mu negative", ["curve", "--sphere", "SS", "--mu", "-1", "--n", "1"], {}, ["`mu`", "-1.0"]),
+    ("--mu not a number", ["curve", "--sphere", "SS", "--mu", "abc"], {}, ["--mu", "'abc'"]),
+    ("--n above 5", ["curve", "--sphere", "SS", "--mu", "1e5", "--n", "7"], {}, ["`n`", "7.0"]),
+    ("--v zero", ["curve", "--sphere", "SS", "--v", "0:1:10"], {}, ["--v", "'0:1:10'"]),
+    ("--v malformed", ["curve", "--sphere", "SS", "--v", "1,abc"], {}, ["--v", "'1,abc'"]),
+    ("--radius negative", ["curve", "--sphere", "SS", "--radius", "-1"], {}, ["`radius`", "-1.0"]),
+    ("--density NaN", ["curve", "--sphere", "SS", "--density", "nan"], {}, ["`density`", "nan"]),
+    ("--youngs infinite", ["curve", "--sphere", "SS", "--youngs", "inf"], {}, ["`youngs_modulus`", "inf"]),
+    ("--poisson 0.6", ["curve", "--sphere", "SS", "--poisson", "0.6"], {}, ["`poisson_ratio`", "0.6"]),
+    ("unknown --sphere", ["curve", "--sphere", "XX"], {}, ["'XX'", "SS, LCS, BR"]),
+    ("unknown --pair member", ["curve", "--pair", "SS", "QQ"], {}, ["'QQ'", "SS, LCS, BR"]),
+    ("unknown --model", ["curve", "--sphere", "SS", "--model", "kk"], {}, ["--model", "'kk'"]),
+    (
+        "--damping negative",
+        ["curve", "--sphere", "SS", "--model", "tsuji", "--damping", "-1"],
+        {},
+        ["`damping`", "-1.0"],
+    ),
+    ("fit: no such file", ["fit", "{tmp}/none.csv", "--sphere", "SS"], {}, ["none.csv"]),
+    ("fit: empty file", ["fit", "{tmp}/data.csv", "--sphere", "SS"], {"data.csv": ""}, ["data.csv", "empty"]),
+    (
+        "fit: a field not a number",
+        ["fit", "{tmp}/data.csv", "--sphere", "SS"],
+        {"data.csv": "v0,restitution\n1.0,0.9\n2.0,abc\n"},
+        ["data.csv:3", "'abc'"],
+    ),
+    (
+        "fit: restitution above 1",
+        ["fit", "{tmp}/data.csv", "--sphere", "SS"],
+        {"data.csv": "v0,restitution\n1.0,0.9\n2.0,1.5\n"},
+        ["data.csv:3", "1.5"],
+    ),
+    ("fit: --steps 0", ["fit", EXAMPLE, "--sphere", "LCS", "--steps", "0"], {}, ["--steps", "'0'"]),
+    ("fit: --tol negative", ["fit", EXAMPLE, "--sphere", "LCS", "--tol", "-1"], {}, ["--tol", "'-1'"]),
+    ("fit: --mu0 negative", ["fit", EXAMPLE, "--sphere", "LCS", "--mu0", "-3"], {}, ["`mu`", "-3.0"]),
+    (
+        "generate: --sigma negative",
+        ["generate", "--sphere", "SS", "--sigma", "-1", "--out", "{tmp}/g.csv"],
+        {},
+        ["--sigma", "'-1'"],
+    ),
+    ("demo: --points 1", ["demo", "--points", "1", "--out", "{tmp}/demo"], {}, ["--points", "'1'"]),
+]
+
+
+def run_cli(arguments, files, tmp):
+    """Run `python -m jaxcontact` in a subprocess: (exit status, stderr with `tmp` removed)."""
+    import subprocess
+    import sys
+
+    for name, text in files.items():
+        (tmp / name).write_text(text)
+    argv = [a.replace("{tmp}", str(tmp)) for a in arguments]
+    proc = subprocess.run(
+        [sys.executable, "-m", "jaxcontact", *argv], capture_output=True, text=True, cwd=ROOT, timeout=300
+    )
+    return proc.returncode, proc.stderr.replace(str(tmp) + "/", "")
+
+
+def cli_row(what, arguments, stderr: str) -> str:
+    """The table row of one command-line case."""
+    command = " ".join(["jaxcontact", *arguments]).replace("{tmp}/", "")
+    return f"| {what} | `{command}` | `` {stderr.strip().replace('|', '/')} `` |"
+
 
 def message(call, tmp):
     """The `ValueError` message `call` raises (an AssertionError if it raises nothing)."""
@@ -92,9 +161,25 @@ def table(tmp) -> str:
     head = (
         "# Bad input and the errors it gets\n\nEvery case in `tests/bad_input_cases.py`, with the "
         "`ValueError` message the eager API gives (checked by `tests/test_bad_input.py`; the CLI "
-        "prints the same message as one line and exits with status 2, see `tests/test_cli_*.py`). "
-        "Under the user's own `jit`/`vmap`/`grad` values are traced and not checked: see `collide`'s "
-        "docstring.\n\n"
+        "prints the same message as one line and exits with status 2, below). "
+        "Under the user's own `jit`/`vmap`/`grad` values are traced and cannot be checked eagerly; "
+        "`collide` then follows NaN + flag semantics (every float field of an invalid collision is NaN "
+        "and `separated` is False; nothing is thrown inside `jit`), tested by "
+        "`test_traced_invalid_input_is_nan_and_flagged`. See `collide`'s docstring.\n\n"
+    )
+    return head + "\n".join(rows) + "\n"
+
+
+def cli_table(tmp) -> str:
+    """The Markdown table of every command-line case and the line it prints (runs each)."""
+    rows = ["| bad input | command | stderr (exit status 2) |", "|---|---|---|"]
+    for what, arguments, files, _ in CLI_CASES:
+        case = tmp / str(len(rows))
+        case.mkdir()
+        rows.append(cli_row(what, arguments, run_cli(arguments, files, case)[1]))
+    head = (
+        "\n## The command line\n\nEvery case in `CLI_CASES`, run as a subprocess by "
+        "`tests/test_bad_input.py`: exit status 2 and this one line on stderr.\n\n"
     )
     return head + "\n".join(rows) + "\n"
 
@@ -107,5 +192,6 @@ if __name__ == "__main__":
     jax.config.update("jax_enable_x64", True)
     with tempfile.TemporaryDirectory() as tmp:
         TABLE.parent.mkdir(exist_ok=True)
-        TABLE.write_text(table(pathlib.Path(tmp)), encoding="utf-8")
+        tmp = pathlib.Path(tmp)
+        TABLE.write_text(table(tmp) + cli_table(tmp), encoding="utf-8")
     print(f"wrote {TABLE}")

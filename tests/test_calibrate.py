@@ -167,3 +167,58 @@ def test_power_law_index_outside_its_domain_is_invalid(materials):
     _, dashpot = _calibrate._encode(jc.KuwabaraKono(1.0), contact, jnp.float64)
     assert bool(dashpot.valid(jnp.array([0.0])))
     assert "valid range" in _calibrate._STATUS[4]
+
+
+def test_robust_to_far_starts_outliers_and_unfittable_data(table3):
+    """One batch of eleven fits to the SS curve generated from Table 3: starts a decade off in μ and
+    ±0.5 in n recover it; outliers, data no model can fit (e rising then falling, e = 0, e = 1) and
+    data at a single velocity each end converged or with a reason, never with NaN parameters, and
+    with standard errors finite or the fit flagged unidentifiable (n from one velocity)."""
+    contact, true, e = table3["SS"]
+    mu, n = true.mu, true.n
+    starts = [
+        (mu * 10, n),
+        (mu / 10, n),
+        (mu, n + 0.5),
+        (mu, n - 0.5),
+        (mu * 10, n + 0.5),
+        (mu / 10, n - 0.5),
+    ]
+    data = [(V0, e)] * 6
+    outliers = e.copy()
+    outliers[[3, 8]] += 0.08
+    one_velocity = np.interp(1.5, V0, e) + 0.005 * np.random.default_rng(3).standard_normal(12)
+    data += [
+        (V0, outliers),
+        (V0, 0.8 - 0.3 * (V0 - 1.7) ** 2),  # rising, then falling: no model here does that
+        (np.full(12, 1.5), np.clip(one_velocity, 0, 1)),
+        (V0, np.zeros(12)),  # every sphere sticks: only μ → ∞ fits
+        (V0, np.ones(12)),  # perfectly elastic: only μ → 0 fits
+    ]
+    starts += [(mu / 3, n)] + [(1e4, 1.0)] * 4
+    cal = jc.calibrate_batch(
+        [jc.NonNewtonianDashpot(a, b) for a, b in starts],
+        contact,
+        [v for v, _ in data],
+        [x for _, x in data],
+        method="lm",
+    )
+    params, errors = np.asarray(cal.params), np.asarray(cal.standard_errors)
+    assert np.all(np.isfinite(params)) and np.all(np.isfinite(np.asarray(cal.loss)))
+    identifiable = np.asarray(cal.identifiable)
+    assert np.all(np.isfinite(errors[identifiable])) and np.all(np.isinf(errors[~identifiable]))
+    for i in range(6):
+        assert bool(cal[i].converged), (starts[i], cal[i].reason)
+        np.testing.assert_allclose(params[i], [np.log(mu), n], rtol=1e-5, err_msg=str(starts[i]))
+    # Outliers: the fit converges; its two largest residuals are the two outliers.
+    assert bool(cal[6].converged), cal[6].reason
+    assert set(np.argsort(-np.abs(np.asarray(cal[6].residuals)))[:2]) == {3, 8}
+    # No model can follow a rising-then-falling curve: either way the misfit shows in the record.
+    assert float(cal[7].rms) > 0.05 and (bool(cal[7].converged) or cal[7].reason)
+    # One velocity: the restitution there is fitted, but n is not identifiable.
+    assert not bool(cal[8].identifiable)
+    assert abs(float(cal[8].fitted_restitution[0]) - one_velocity.mean()) < 1e-3
+    assert "not identifiable" in cal[8].summary()
+    # e = 0 and e = 1 cannot be reached at finite (μ, n > 0): not converged, with the reason.
+    for i in (9, 10):
+        assert not bool(cal[i].converged) and cal[i].reason != "converged", i

@@ -96,3 +96,22 @@ def test_gradients_are_finite(drawn):
     jacobian = np.asarray(_gradients(_jnp(_rows(drawn))))
     assert jacobian.shape == (BATCH, 2)
     assert np.all(np.isfinite(jacobian)), jacobian
+
+
+@settings(max_examples=6, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(rows_strategy)
+def test_float32_within_its_documented_accuracy_of_float64(drawn):
+    """The same rows in float32 (computed in v0's dtype): restitution within 5e-4 and contact times
+    within 5e-4 relative of float64 (README, "Accuracy"), where both separate; a row whose verdict
+    differs sits at the float32 resolution floor (e64 below 1e-3)."""
+    rows = _rows(drawn)
+    a = _run(_jnp(rows))
+    b = _run({k: jnp.asarray(v, jnp.float32) for k, v in rows.items()})
+    assert b.restitution.dtype == jnp.float32
+    both = np.asarray(a.separated) & np.asarray(b.separated)
+    e64, e32 = np.asarray(a.restitution), np.asarray(b.restitution, float)
+    np.testing.assert_allclose(e32[both], e64[both], atol=5e-4)
+    t64, t32 = np.asarray(a.contact_time), np.asarray(b.contact_time, float)
+    np.testing.assert_allclose(t32[both], t64[both], rtol=5e-4)
+    assert np.all(e64[np.asarray(a.separated) != np.asarray(b.separated)] < 1e-3)
+    assert np.all(np.isfinite(e32)) and np.all((e32 >= 0) & (e32 <= 1))
