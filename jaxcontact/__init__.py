@@ -22,6 +22,14 @@ from ._collide import (
     trajectory as trajectory,
 )
 from ._contact import Contact as Contact
+from ._identifiability import Identifiability as Identifiability, identifiability as identifiability
+from ._master import (
+    damping_for_restitution as damping_for_restitution,
+    fit_master as fit_master,
+    load_tables as load_tables,
+    MasterFit as MasterFit,
+    MasterTable as MasterTable,
+)
 from ._materials import (
     assumed_materials as assumed_materials,
     Material as Material,

@@ -472,6 +472,64 @@ def _reproduce(args) -> int:
     return 0
 
 
+def _tables(args) -> int:
+    """Regenerate the master-curve tables with the ODE solve."""
+    from ._master import build_tables
+
+    print(f"Tabulating the master curves (tight ODE solves, float64) into {args.out}")
+    build_tables(args.out, log=lambda line: print(line, flush=True))
+    return 0
+
+
+def _identifiability(args) -> int:
+    """Map the standard error of n over the (lowest, highest) measured velocity."""
+    import jax.numpy as jnp
+    import numpy as np
+
+    import jaxcontact as jc
+
+    from ._figures import identifiability_map
+
+    contact, described = _contact(args)
+    mu, n, source = _nonnewtonian_parameters(args)
+    model = jc.NonNewtonianDashpot(mu, n)
+    grid = np.geomspace(args.v_min, args.v_max, 25)
+    lo, hi = np.meshgrid(grid, grid, indexing="ij")
+    # Each design: `points` velocities evenly spaced in log between its lowest and highest.
+    designs = np.geomspace(lo, np.maximum(hi, lo * 1.0001), args.points, axis=-1)
+    ident = jc.identifiability(model, contact, jnp.asarray(designs), sigma=args.sigma)
+    valid = hi > lo * 1.01
+    se_n = np.where(valid, np.asarray(ident.standard_errors[..., 1]), np.nan)
+    cond = np.where(valid, np.asarray(ident.condition_number), np.nan)
+    print(f"NonNewtonianDashpot(mu={mu:g}, n={n:g}), {source}; {described}")
+    print(
+        f"{args.points} restitution measurements, sigma = {args.sigma:g}, log-spaced between v_low and v_high"
+    )
+    print(f"{'v_low (m/s)':>12s} {'v_high (m/s)':>13s} {'se(n)':>10s} {'se(mu)/mu':>10s} {'corr':>7s}")
+    spans = [(0.8, 2.6), (0.5, 5.0), (0.1, 10.0), (args.v_min, args.v_max)]
+    ellipses = {}
+    for a, b in spans:
+        one = jc.identifiability(model, contact, jnp.geomspace(a, b, args.points), sigma=args.sigma)
+        se = np.asarray(one.standard_errors)
+        print(f"{a:12.4g} {b:13.4g} {se[1]:10.3g} {se[0]:10.3g} {float(one.correlation):7.3f}")
+        ellipses[f"{a:g}-{b:g} m/s"] = np.asarray(one.covariance)
+    if args.plot:
+        identifiability_map(
+            grid,
+            grid,
+            se_n,
+            cond,
+            args.plot,
+            title=f"How well restitution data pin down n: NonNewtonianDashpot(mu={mu:.3g}, n={n:.2f}), "
+            f"{described}",
+            note=f"Gauss-Newton information of {args.points} measurements with sigma = {args.sigma:g}, "
+            f"computed on the master curve; parameters: {source}.",
+            ellipses=ellipses,
+        )
+        print(f"wrote {args.plot}")
+    return 0
+
+
 def _add_contact_arguments(p):
     g = p.add_argument_group("contact (SI units)")
     g.add_argument(
@@ -600,6 +658,33 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
     gen.add_argument("--out", required=True, help="CSV file to write")
     gen.set_defaults(func=_generate)
+    tables = sub.add_parser(
+        "tables",
+        help="regenerate the master-curve tables (data/master_tables.npz) with the ODE solve",
+        description="Tabulate restitution, contact times, peak overlap and force of each model as "
+        "functions of its dimensionless damping group (and n) with tight ODE solves; write an .npz with "
+        "its provenance and the interpolation error measured at every cell centre.",
+    )
+    tables.add_argument("--out", default="data/master_tables.npz", help="the .npz to write")
+    tables.set_defaults(func=_tables)
+
+    ident = sub.add_parser(
+        "identifiability",
+        help="how well restitution over a velocity range pins down (mu, n): a map and a table",
+        description="The Gauss-Newton standard errors of (ln mu, n) from restitution measured between "
+        "a lowest and a highest velocity, over a grid of both, on the master curve.",
+    )
+    _add_contact_arguments(ident)
+    ident.add_argument("--mu", type=float, help="mu, N m^-1 (m/s)^-n (default: Table 3)")
+    ident.add_argument("--n", type=float, help="power-law index n (default: Table 3)")
+    ident.add_argument(
+        "--sigma", type=_positive, default=0.01, help="restitution standard error (default 0.01)"
+    )
+    ident.add_argument("--points", type=_integer(2), default=12, help="measurements per design (default 12)")
+    ident.add_argument("--v-min", type=_positive, default=0.05, help="lowest velocity of the map, m/s")
+    ident.add_argument("--v-max", type=_positive, default=20.0, help="highest velocity of the map, m/s")
+    ident.add_argument("--plot", help="write the map (PNG and SVG) here")
+    ident.set_defaults(func=_identifiability)
     return parser
 
 

@@ -508,6 +508,7 @@ def collide(
     *,
     chunk_size: int | None = None,
     mesh: Mesh | None = None,
+    method: str = "ode",
     **solver_options,
 ) -> Collision:
     """Simulate the normal impact at each velocity in `v0`.
@@ -532,6 +533,13 @@ def collide(
         communication until the end). Results agree with the unsplit call to about 1e-10 relative
         (the chunks differ in width, which XLA vectorises differently). Forward solves only: under
         `jax.jacfwd`/`jax.grad` it raises `ValueError`; differentiate without `mesh`.
+    - `method`: `"ode"` (the default) solves the contact ODE. `"master"` interpolates the
+        model's tabulated master curve (`data/master_tables.npz`, see [`load_tables`][]): the same
+        fields, to 1e-6 in restitution, a thousand times faster and smooth to differentiate, for
+        the non-Newtonian dashpot, Kuwabara-Kono, Tsuji, Lee-Herrmann and the linear
+        spring-dashpot, inside the tables' range of Λ (and n). Outside it nothing is
+        extrapolated: concrete inputs raise `ValueError`, traced ones give NaN with
+        `separated=False`. `num_steps` is 0; `chunk_size`, `mesh` and solver options do not apply.
     - `**solver_options`: fields of [`SolverOptions`][] (`rtol`, `atol`, `solver`, `adjoint`,
         `max_steps`, `max_scaled_time`).
 
@@ -554,7 +562,17 @@ def collide(
     `jit`, and the other collisions of the batch are unaffected (their values and derivatives).
     Test `jnp.isnan(out.restitution)` to find them.
     """
+    if method not in ("ode", "master"):
+        raise ValueError(f"`method` must be 'ode' or 'master', got {method!r}")
     _check_batching(chunk_size, mesh)
+    if method == "master":
+        if solver_options or mesh is not None or chunk_size is not None:
+            raise ValueError("method='master' takes no solver options, `mesh` or `chunk_size`")
+        from ._master import collide_master
+
+        model, contact, v0, _ = _prepare(model, contact, v0, {})
+        out = collide_master(model, contact, v0.reshape(-1))
+        return jtu.tree_map(lambda x: x.reshape(v0.shape), out)
     model, contact, v0, options = _prepare(model, contact, v0, solver_options)
     devices = 1 if mesh is None else mesh.size
     layout = _layout(v0.size, chunk_size, devices)

@@ -175,3 +175,56 @@ def panels(path, specs: list[dict], *, title: str, note: str = "", ncols: int | 
     fig.tight_layout(rect=(0, 0.06 if note else 0, 1, 1))
     _save(fig, path, svg=True)
     return path
+
+
+def identifiability_map(
+    v_low, v_high, standard_error_n, condition, path, *, title: str, note: str = "", ellipses=None
+) -> pathlib.Path:
+    """How well n is pinned down by the velocity range measured: the standard error of n (and the
+    condition number of JᵀJ) over (lowest, highest) velocity, with standard-error ellipses of
+    (ln μ, n) for a few ranges.
+
+    **Arguments:**
+
+    - `v_low`, `v_high`: the grid of the lowest and highest measured velocity, m/s (1-D).
+    - `standard_error_n`, `condition`: arrays of shape (len(v_low), len(v_high)), NaN where
+        v_high ≤ v_low.
+    - `path`: the PNG to write (an SVG beside it).
+    - `ellipses`: optional {label: 2x2 covariance of (ln μ, n)}.
+
+    **Returns:**
+
+    The PNG's path.
+    """
+    path = pathlib.Path(path)
+    ncols = 3 if ellipses else 2
+    fig, axes = plt.subplots(1, ncols, figsize=(5.2 * ncols, 4.4))
+    for ax, z, label in [
+        (axes[0], np.log10(standard_error_n), "log10 standard error of n"),
+        (axes[1], np.log10(condition), "log10 condition number of JᵀJ"),
+    ]:
+        mesh = ax.pcolormesh(v_high, v_low, z, shading="auto", cmap="viridis")
+        fig.colorbar(mesh, ax=ax, label=label)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("highest measured velocity (m/s)")
+        ax.set_ylabel("lowest measured velocity (m/s)")
+        ax.set_title(label)
+    if ellipses:
+        ax = axes[2]
+        angle = np.linspace(0, 2 * np.pi, 200)
+        for name, cov in ellipses.items():
+            w, v = np.linalg.eigh(np.asarray(cov))
+            pts = v @ (np.sqrt(np.maximum(w, 0))[:, None] * np.stack([np.cos(angle), np.sin(angle)]))
+            ax.plot(pts[0], pts[1], label=name)
+        ax.set_xlabel("Δ ln μ (-)")
+        ax.set_ylabel("Δ n (-)")
+        ax.set_title("1-σ ellipses of (ln μ, n)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(title)
+    if note:
+        fig.text(0.5, 0.005, textwrap.fill(note, 180), ha="center", va="bottom", fontsize=7, color="0.3")
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    _save(fig, path, svg=True)
+    return path

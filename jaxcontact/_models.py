@@ -133,6 +133,27 @@ class NonNewtonianDashpot(AbstractForceModel):
         check_positive("mu", self.mu)
         check_range("n", self.n, 0.0, 5.0, closed_high=True)
 
+    @classmethod
+    def from_restitution(cls, restitution, v0, n, contact: Contact) -> "NonNewtonianDashpot":
+        """The dashpot of index `n` whose restitution at impact velocity `v0` is `restitution`: μ
+        from the inverse of the master curve e = f(Λ, n), which is strictly decreasing in Λ (see
+        [`damping_for_restitution`][]). Milliseconds, no ODE solve.
+
+        **Arguments:**
+
+        - `restitution`: e in (0, 1), dimensionless, inside the master table's range.
+        - `v0`: the impact velocity, m/s.
+        - `n`: the power-law index (dimensionless).
+        - `contact`: the [`Contact`][] (m* in kg, R* in m, E* in Pa).
+
+        **Returns:**
+
+        `NonNewtonianDashpot(mu, n)`, μ in N m^-1 (m/s)^-n.
+        """
+        from ._master import damping_for_restitution
+
+        return damping_for_restitution(cls, restitution, v0, contact, n=n)
+
     def exponents(self):
         return 1.5, 1.0, self.n
 
@@ -190,6 +211,24 @@ class KuwabaraKono(_AbstractHertzDashpot):
     """Kuwabara & Kono (also Brilliantov et al.): F = -4/3·E*·√R*·δ^{3/2} - C·δ^{1/2}·v.
     `damping` C is in N s m^-3/2."""
 
+    @classmethod
+    def from_restitution(cls, restitution, v0, contact: Contact) -> "KuwabaraKono":
+        """The Kuwabara-Kono model whose restitution at impact velocity `v0` is `restitution`,
+        from the inverse of its master curve e = f(Λ) ([`damping_for_restitution`][]).
+
+        **Arguments:**
+
+        - `restitution`: e in (0, 1), dimensionless; `v0`: the impact velocity, m/s.
+        - `contact`: the [`Contact`][] (m* in kg, R* in m, E* in Pa).
+
+        **Returns:**
+
+        `KuwabaraKono(C)`, C in N s m^-3/2.
+        """
+        from ._master import damping_for_restitution
+
+        return damping_for_restitution(cls, restitution, v0, contact)
+
     def exponents(self):
         return 1.5, 0.5, 1.0
 
@@ -209,7 +248,10 @@ class Tsuji(_AbstractHertzDashpot):
 
         **Returns:**
 
-        `Tsuji(C)` with C = α_d·√(m*·K), α_d = √5·(-ln e)/√(π² + ln² e), in N s m^-5/4.
+        `Tsuji(C)` with C = α_d·√(m*·K), α_d = √5·(-ln e)/√(π² + ln² e), in N s m^-5/4: the
+        linear spring-dashpot's relation, an approximation for the Hertzian spring. The exact
+        inverse is on the master curve: `damping_for_restitution(Tsuji, e, v0, contact)` (its
+        restitution does not depend on v0).
         """
         check_range("restitution", restitution, 0.0, 1.0, closed_high=False)
         log_e = jnp.log(restitution)

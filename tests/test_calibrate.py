@@ -222,3 +222,36 @@ def test_robust_to_far_starts_outliers_and_unfittable_data(table3):
     # e = 0 and e = 1 cannot be reached at finite (μ, n > 0): not converged, with the reason.
     for i in (9, 10):
         assert not bool(cal[i].converged) and cal[i].reason != "converged", i
+
+
+def test_master_fit_from_two_points_and_against_calibrate(table3):
+    """(μ, n) from two points generated from Table 3 on the master curve, to 1e-5; and from the
+    whole curve, against `jc.calibrate` (ODE) on the same data (a compilation shared with
+    `test_unweighted_fit_record`)."""
+    contact, true, e = table3["LCS"]
+    fit = jc.fit_master(V0[[0, -1]], e[[0, -1]], contact)
+    assert bool(fit.converged)
+    assert abs(float(fit.model.mu) / true.mu - 1) < 1e-5 and abs(float(fit.model.n) / true.n - 1) < 1e-5
+    # The whole curve, against jc.calibrate on the same data.
+    full = jc.fit_master(V0, e, contact)
+    cal = jc.calibrate(jc.NonNewtonianDashpot(3e4, 1.0), contact, V0, e, method="lm")
+    assert abs(float(full.model.mu) / float(cal.model.mu) - 1) < 1e-5
+    assert abs(float(full.model.n) / float(cal.model.n) - 1) < 1e-5
+
+
+def test_identifiability_is_the_calibration_information(noisy_ss):
+    """`identifiability` (master curve) gives the JᵀJ that `calibrate` (ODE, forward mode) used for
+    its covariance s²·(JᵀJ)⁻¹; at a single velocity n is not identifiable (JᵀJ singular)."""
+    contact, true, e = noisy_ss
+    cal = jc.calibrate(jc.NonNewtonianDashpot(3e4, 1.0), contact, V0, e, method="lm")
+    s2 = float(cal.loss) / (V0.size - 2)
+    jtj = s2 * np.linalg.inv(np.asarray(cal.covariance))
+    # calibrate's residuals are terminal-velocity misfits v0·Δe: JᵀJ = Σ v0² ∇e ∇eᵀ, a sum of
+    # the one-velocity informations (a batch of designs of one point each) weighted by v0².
+    each = jc.identifiability(cal.model, contact, V0[:, None], sigma=1.0).information
+    np.testing.assert_allclose(np.einsum("i,ijk->jk", V0**2, np.asarray(each)), jtj, rtol=2e-3)
+    ident = jc.identifiability(cal.model, contact, V0, sigma=0.01)
+    np.testing.assert_allclose(np.asarray(ident.information), np.asarray(each).sum(0) / 0.01**2, rtol=1e-10)
+    assert -1.0 < float(ident.correlation) < 1.0
+    one = jc.identifiability(true, contact, np.full(12, 1.5), sigma=0.01)
+    assert np.isinf(float(one.condition_number)) and np.all(np.isinf(np.asarray(one.standard_errors)))

@@ -1,0 +1,143 @@
+"""The master-curve fast path (`collide(..., method="master")`) and its inverse, against the ODE
+path at fresh random points (not table points), the scaling law's monotonicity, and `calibrate`."""
+
+import diffrax
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from helpers import TIGHT, V0
+import jaxcontact as jc
+from jaxcontact import _master
+
+TABLES = _master.load_tables()
+FIELDS = ("restitution", "contact_time", "repulsive_time", "max_overlap", "max_force", "impulse_repulsive")
+
+
+def _fresh_points(name, count, seed):
+    """Random (log10 Λ, n) inside the table, off its grid, and (m*, K, v0) that realise them."""
+    table = TABLES[name]
+    rng = np.random.default_rng(seed)
+    (lo, hi), *rest = table.bounds
+    u = rng.uniform(lo, hi, count)
+    n = rng.uniform(*rest[0], count) if rest else None
+    return (u, None) if n is None else (u + _master.SKEW * (n - _master.N0), n)
+
+
+def _models_at(name, x, n, contact, v0):
+    """A model of class `name` whose group at (contact, v0) is log10 Λ = x (and n)."""
+    cls = _master.SPECS[name][0]
+    k = jnp.full(x.shape, 3e5) if cls is jc.LinearSpringDashpot else None  # a linear spring's own K, N/m
+    log10_c = x - np.asarray(_master._log10_lam_offset(cls, contact, jnp.asarray(v0), n, k))
+    return _master._damping_to_model(cls, jnp.asarray(log10_c), None if n is None else jnp.asarray(n), k)
+
+
+CONTACT = jc.Contact(2.6e-4, 2e-3, 1.1e11)
+
+
+@jax.jit
+def _ode(alpha, beta, gamma, damping, stiffness, v0):
+    """The same collisions as `PowerLaw` models with traced exponents: one compilation for all."""
+
+    def one(a, b, g, c, k, v):
+        return jc.collide(jc.PowerLaw(a, b, g, c, k), CONTACT, v, **TIGHT)
+
+    return jax.vmap(one)(alpha, beta, gamma, damping, stiffness, v0)
+
+
+def _as_power_law(model, x):
+    alpha, beta, gamma = model.exponents()
+    k = model.stiffness(CONTACT)
+    c = model.damping_coefficient(CONTACT)
+    full = lambda a: jnp.broadcast_to(jnp.asarray(a, float), x.shape)  # noqa: E731
+    return full(alpha), full(beta), full(gamma), full(c), full(k)
+
+
+@pytest.fixture(scope="module")
+def fresh():
+    """For every table: 64 fresh points, the master path's and the ODE's collisions there."""
+    cases, args = {}, []
+    for name in _master.SPECS:
+        x, n = _fresh_points(name, 64, seed=len(name))
+        v0 = np.exp(np.random.default_rng(1).uniform(np.log(1e-3), np.log(50.0), x.size))
+        model = _models_at(name, x, n, CONTACT, v0)
+        cases[name] = (model, v0)
+        args.append((*_as_power_law(model, x), jnp.asarray(v0)))
+    slow = _ode(*(jnp.concatenate(a) for a in zip(*args, strict=True)))
+    out = {}
+    for k, (name, (model, v0)) in enumerate(cases.items()):
+        fast = jax.vmap(lambda m, v: jc.collide(m, CONTACT, v, method="master"))(model, jnp.asarray(v0))
+        out[name] = (fast, jax.tree.map(lambda a, k=k: a[64 * k : 64 * (k + 1)], slow))
+    return out
+
+
+@pytest.mark.parametrize("name", list(_master.SPECS))
+def test_master_matches_the_ode_at_fresh_points(fresh, name):
+    """Restitution within 1e-6 of a tight ODE solve (the other fields within 5e-4 relative) at
+    64 random points of the table's range that are not table points."""
+    fast, slow = fresh[name]
+    assert np.all(np.asarray(slow.separated)) and np.all(np.asarray(fast.separated))
+    np.testing.assert_allclose(fast.restitution, slow.restitution, atol=1e-6, rtol=0)
+    for field in FIELDS[1:]:
+        np.testing.assert_allclose(getattr(fast, field), getattr(slow, field), rtol=5e-4, err_msg=field)
+
+
+def test_restitution_falls_strictly_with_lambda_on_every_column():
+    """e = f(Λ, n) is strictly decreasing in Λ at every tabulated n (the inverse is well posed)."""
+    for name, table in TABLES.items():
+        e = np.asarray(table.values["restitution"])
+        step = np.diff(e, axis=0)
+        # Strictly where the change is above round-off (near Λ → 0, e = 1 - O(Λ) to 1e-15).
+        assert np.all(step < 1e-13), name
+        assert np.all(step[1.0 - e[1:] > 1e-9] < 0), name
+
+
+def test_gradients_match_the_ode_path(table3):
+    """∂e/∂(ln μ, n) of the master path against the ODE path's forward-mode derivatives (the
+    spline's derivative is accurate to about 2e-5, its h³ term)."""
+    contact, true, _ = table3["SS"]
+    v0 = jnp.asarray(V0[::3])
+
+    def e(theta, method, **kw):
+        model = jc.NonNewtonianDashpot(jnp.exp(theta[0]), theta[1])
+        return jc.collide(model, contact, v0, method=method, **kw).restitution
+
+    theta = jnp.array([np.log(true.mu), true.n])
+    fast = jax.jacfwd(lambda t: e(t, "master"))(theta)
+    slow = jax.jacfwd(lambda t: e(t, "ode", adjoint=diffrax.ForwardMode(), **TIGHT))(theta)
+    np.testing.assert_allclose(fast, slow, rtol=1e-3, atol=5e-5)
+
+
+def test_outside_the_tables_raises_or_flags():
+    model = jc.NonNewtonianDashpot(1.6e5, 1.3)
+    with pytest.raises(ValueError, match="outside the NonNewtonianDashpot table"):
+        jc.collide(model, CONTACT, jnp.array([1.0, 1e-9]), method="master")
+    with pytest.raises(ValueError, match="n in"):
+        jc.collide(jc.NonNewtonianDashpot(1.6e5, 4.0), CONTACT, 1.0, method="master")
+    with pytest.raises(ValueError, match="no.*Hertz|Hertz"):
+        jc.collide(jc.Hertz(), CONTACT, 1.0, method="master")
+    traced = jax.jit(lambda v: jc.collide(model, CONTACT, v, method="master"))(jnp.array([1.0, 1e-9]))
+    assert bool(traced.separated[0]) and not bool(traced.separated[1])
+    assert np.isfinite(float(traced.restitution[0])) and np.isnan(float(traced.restitution[1]))
+
+
+def test_inverse_recovers_table3_from_one_point(table3):
+    """μ from a single (v0, e) generated from Table 3 by a tight ODE solve, to 1e-6, for every
+    material; and the KK and Tsuji damping from one point of their own curves."""
+    for abbr, (contact, true, e) in table3.items():
+        k = 5
+        model = jc.NonNewtonianDashpot.from_restitution(e[k], V0[k], true.n, contact)
+        assert abs(float(model.mu) / true.mu - 1) < 1e-6, (abbr, float(model.mu), true.mu)
+    contact = table3["SS"][0]
+    for cls, damping in ((jc.KuwabaraKono, 2e3), (jc.Tsuji, 30.0)):
+        e = float(jc.collide(cls(damping), contact, 1.3, **TIGHT).restitution)
+        got = _master.damping_for_restitution(cls, e, 1.3, contact)
+        assert abs(float(got.damping) / damping - 1) < 1e-6, (cls.__name__, float(got.damping))
+
+
+def test_tables_carry_their_provenance():
+    meta = _master.table_metadata()
+    assert meta["command"].startswith("jaxcontact tables")
+    for name in _master.SPECS:
+        assert meta["tables"][name]["max_error_at_cell_centres"]["restitution"] < 1e-6, name
