@@ -7,9 +7,11 @@ import json
 import os
 import pathlib
 import platform
+import statistics
 import subprocess
 import sys
 import textwrap
+import time
 
 import jax
 
@@ -55,3 +57,13 @@ def run_json(code: str, *args, env=None):
     if proc.returncode != 0:
         return None, (proc.stderr.strip().splitlines() or ["no output"])[-1]
     return json.loads(proc.stdout.strip().splitlines()[-1]), None
+
+
+def median_time(fn, repeats=5) -> float:
+    """The median wall time of `repeats` calls of `fn` (each blocked until its result is ready), in s."""
+    runs = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        jax.block_until_ready(fn())
+        runs.append(time.perf_counter() - t)
+    return statistics.median(runs)

@@ -29,7 +29,7 @@ import time
 import jax
 
 jax.config.update("jax_enable_x64", True)
-from _common import Log, run_json, TWO_CPU_DEVICES  # noqa: E402
+from _common import Log, median_time, run_json, TWO_CPU_DEVICES  # noqa: E402
 from _scipy_route import restitution as scipy_restitution  # noqa: E402
 import diffrax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
@@ -63,12 +63,7 @@ def _setup():
 
 def _time(fn, repeats=REPEATS):
     """The median wall time of `repeats` calls of `fn`, in s."""
-    runs = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        jax.block_until_ready(fn())
-        runs.append(time.perf_counter() - t)
-    return statistics.median(runs)
+    return median_time(fn, repeats)
 
 
 def _first_and_steady(fn, *args):

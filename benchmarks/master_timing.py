@@ -7,7 +7,6 @@ Run: `.venv/bin/python benchmarks/master_timing.py`
 """
 
 import pathlib
-import statistics
 import sys
 import time
 
@@ -20,18 +19,14 @@ import numpy as np  # noqa: E402
 import jaxcontact as jc  # noqa: E402
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
-from _common import Log  # noqa: E402
+from _common import Log, median_time  # noqa: E402
 from _scipy_route import restitution as scipy_restitution  # noqa: E402
 
 
-def median_time(fn, repeats=5):
+def warm_median_time(fn, repeats=5):
+    """One warm-up call (compiling), then the median of `repeats` timed calls, in s."""
     jax.block_until_ready(fn())
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        jax.block_until_ready(fn())
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
+    return median_time(fn, repeats)
 
 
 def main():
@@ -43,8 +38,8 @@ def main():
     model = p.model()
     n = 10**5
     v0 = jnp.linspace(0.05, 3.0, n)
-    fast = median_time(lambda: jc.collide(model, contact, v0, method="master").restitution)
-    slow = median_time(lambda: jc.collide(model, contact, v0).restitution, repeats=3)
+    fast = warm_median_time(lambda: jc.collide(model, contact, v0, method="master").restitution)
+    slow = warm_median_time(lambda: jc.collide(model, contact, v0).restitution, repeats=3)
     e_fast = np.asarray(jc.collide(model, contact, v0, method="master").restitution)
     e_slow = np.asarray(jc.collide(model, contact, v0).restitution)
     k_stiff = float(contact.hertz_stiffness)
@@ -60,8 +55,8 @@ def main():
     log.say(f"  master vs ode: {slow / fast:.0f}x; master vs scipy: {scipy_each / (fast / n):.0f}x")
     log.say(f"  max |e_master - e_ode| over the batch: {np.max(np.abs(e_fast - e_slow)):.1e}")
     e = np.asarray(jc.collide(model, contact, jnp.array([0.8, 2.6]), method="master").restitution)
-    inv = median_time(lambda: jc.NonNewtonianDashpot.from_restitution(e[0], 0.8, p.n, contact).mu)
-    fit = median_time(lambda: jc.fit_master(np.array([0.8, 2.6]), e, contact).model.mu)
+    inv = warm_median_time(lambda: jc.NonNewtonianDashpot.from_restitution(e[0], 0.8, p.n, contact).mu)
+    fit = warm_median_time(lambda: jc.fit_master(np.array([0.8, 2.6]), e, contact).model.mu)
     log.say(
         f"  one-point inverse (mu given n): {inv * 1e3:.2f} ms; two-point (mu, n) fit: {fit * 1e3:.1f} ms"
     )
