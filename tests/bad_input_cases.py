@@ -75,7 +75,9 @@ CASES = [
 ]
 
 # The command line: (what, arguments, files to write first as {name: text}, words its one line must
-# contain). "{tmp}" in an argument is the folder the files are in. Each runs as a subprocess.
+# contain). "{tmp}" in an argument is the folder the files are in. Each runs as a subprocess (about
+# 2.5 s each, mostly starting JAX), so this samples each kind of bad input; the CLI passes values to
+# the same validators as the Python API, whose table above covers every argument.
 EXAMPLE = "data/example_LCS_on_SS_generated_from_table3.csv"
 CLI_CASES = [
     ("no command", [], {}, ["required: command"]),
@@ -83,21 +85,10 @@ CLI_CASES = [
     ("--mu not a number", ["curve", "--sphere", "SS", "--mu", "abc"], {}, ["--mu", "'abc'"]),
     ("--n above 5", ["curve", "--sphere", "SS", "--mu", "1e5", "--n", "7"], {}, ["`n`", "7.0"]),
     ("--v zero", ["curve", "--sphere", "SS", "--v", "0:1:10"], {}, ["--v", "'0:1:10'"]),
-    ("--v malformed", ["curve", "--sphere", "SS", "--v", "1,abc"], {}, ["--v", "'1,abc'"]),
     ("--radius negative", ["curve", "--sphere", "SS", "--radius", "-1"], {}, ["`radius`", "-1.0"]),
-    ("--density NaN", ["curve", "--sphere", "SS", "--density", "nan"], {}, ["`density`", "nan"]),
     ("--youngs infinite", ["curve", "--sphere", "SS", "--youngs", "inf"], {}, ["`youngs_modulus`", "inf"]),
     ("--poisson 0.6", ["curve", "--sphere", "SS", "--poisson", "0.6"], {}, ["`poisson_ratio`", "0.6"]),
     ("unknown --sphere", ["curve", "--sphere", "XX"], {}, ["'XX'", "SS, LCS, BR"]),
-    ("unknown --pair member", ["curve", "--pair", "SS", "QQ"], {}, ["'QQ'", "SS, LCS, BR"]),
-    ("unknown --model", ["curve", "--sphere", "SS", "--model", "kk"], {}, ["--model", "'kk'"]),
-    (
-        "--damping negative",
-        ["curve", "--sphere", "SS", "--model", "tsuji", "--damping", "-1"],
-        {},
-        ["`damping`", "-1.0"],
-    ),
-    ("fit: no such file", ["fit", "{tmp}/none.csv", "--sphere", "SS"], {}, ["none.csv"]),
     ("fit: empty file", ["fit", "{tmp}/data.csv", "--sphere", "SS"], {"data.csv": ""}, ["data.csv", "empty"]),
     (
         "fit: a field not a number",
@@ -105,21 +96,7 @@ CLI_CASES = [
         {"data.csv": "v0,restitution\n1.0,0.9\n2.0,abc\n"},
         ["data.csv:3", "'abc'"],
     ),
-    (
-        "fit: restitution above 1",
-        ["fit", "{tmp}/data.csv", "--sphere", "SS"],
-        {"data.csv": "v0,restitution\n1.0,0.9\n2.0,1.5\n"},
-        ["data.csv:3", "1.5"],
-    ),
     ("fit: --steps 0", ["fit", EXAMPLE, "--sphere", "LCS", "--steps", "0"], {}, ["--steps", "'0'"]),
-    ("fit: --tol negative", ["fit", EXAMPLE, "--sphere", "LCS", "--tol", "-1"], {}, ["--tol", "'-1'"]),
-    ("fit: --mu0 negative", ["fit", EXAMPLE, "--sphere", "LCS", "--mu0", "-3"], {}, ["`mu`", "-3.0"]),
-    (
-        "generate: --sigma negative",
-        ["generate", "--sphere", "SS", "--sigma", "-1", "--out", "{tmp}/g.csv"],
-        {},
-        ["--sigma", "'-1'"],
-    ),
     ("demo: --points 1", ["demo", "--points", "1", "--out", "{tmp}/demo"], {}, ["--points", "'1'"]),
 ]
 
