@@ -2,6 +2,7 @@
 
 import math
 
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
@@ -81,7 +82,12 @@ def test_momentum(wall_contact, materials):
             jc.Tsuji.from_restitution(0.6, contact),
             jc.LeeHerrmann(0.2),
         ]
-        for model in models:
+        for named in models:
+            # As a PowerLaw with array exponents: the same dynamics, and one compilation for all.
+            alpha, beta, gamma = (jnp.asarray(x, float) for x in named.exponents())
+            model = jc.PowerLaw(
+                alpha, beta, gamma, named.damping_coefficient(contact), named.stiffness(contact)
+            )
             out = jc.collide(model, contact, VELOCITIES, **TIGHT)
             assert np.all(out.separated)
             # Quadrature of the force along the trajectory, by Simpson's rule on a fine grid.
