@@ -10,6 +10,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from ._collide import collide
 from ._contact import Contact
 from ._models import NonNewtonianDashpot
 
@@ -57,8 +58,6 @@ def identifiability(model: NonNewtonianDashpot, contact: Contact, v0, sigma=0.01
 
     def restitution(theta, v):
         m = NonNewtonianDashpot(jnp.exp(theta[0]), theta[1])
-        from ._collide import collide
-
         return collide(m, contact, v, method="master").restitution
 
     def one(v):

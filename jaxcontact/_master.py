@@ -126,7 +126,8 @@ class MasterTable(eqx.Module):
     - `exponents`: (α, β, γ), with γ `None` for the non-Newtonian dashpot (γ = n, a table axis).
     - `axes`: the grids, (log10 Λ,) or (log10 Λ, n).
     - `values`: {field: the tabulated dimensionless values}, of shape `[len(a) for a in axes]`.
-    - `coefficients`: the B-spline coefficients of every field, stacked, shape (fields, *grid).
+    - `rows`: the B-spline coefficients, one row of all fields per grid point (C order over the
+        grid), shape (points, fields): each evaluation gathers 4 (1-D) or 16 (2-D) rows.
     - `knots`: the knot vector of each axis.
     """
 
@@ -134,7 +135,7 @@ class MasterTable(eqx.Module):
     exponents: tuple = eqx.field(static=True)
     axes: tuple
     values: dict
-    coefficients: np.ndarray
+    rows: np.ndarray
     knots: tuple
 
     @property
@@ -161,16 +162,14 @@ class MasterTable(eqx.Module):
             log_lam = self.coordinate(log_lam, n)
         steps = [float(a[1] - a[0]) for a in self.axes]
         offsets = np.arange(4)
-        # Coefficients as rows of all fields, (points, fields): each collision gathers 4 (1-D) or
-        # 16 (2-D) contiguous rows and contracts them with the basis values.
-        rows = jnp.asarray(np.moveaxis(self.coefficients, 0, -1).reshape(-1, len(FIELDS)))
+        rows = jnp.asarray(self.rows)
         i, bi = _basis(jnp.asarray(self.knots[0]), log_lam, step=steps[0])
         if len(self.axes) == 1:
             index = i[..., None] - 3 + offsets
             weights = jnp.moveaxis(bi, 0, -1)
         else:
             j, bj = _basis(jnp.asarray(self.knots[1]), n, step=steps[1])
-            width = self.coefficients.shape[2]
+            width = len(self.axes[1])
             index = (i[..., None] - 3 + offsets)[..., :, None] * width + (j[..., None] - 3 + offsets)[
                 ..., None, :
             ]
@@ -192,7 +191,7 @@ def _make_table(name, exponents, axes, values) -> MasterTable:
         exponents=exponents,
         axes=tuple(axes),
         values=values,
-        coefficients=coefficients,
+        rows=np.moveaxis(coefficients, 0, -1).reshape(-1, len(FIELDS)),
         knots=tuple(_knots(x) for x in axes),
     )
 
