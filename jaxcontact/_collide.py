@@ -1,28 +1,11 @@
-"""The solve: one normal collision as a diffrax ODE in dimensionless variables, ended by events.
+"""`collide` and `trajectory`: a collision in SI units, scaled to the dimensionless problem of
+`_solve.py` and back, batched in chunks.
 
-With D = (m*·v0²/K)^(1/(1+α)) and T = D/v0, the overlap ξ = δ/D obeys (EQUATIONS.md, "Scaling")
-
-    ξ'' = -max(ξ,0)^α - Λ·max(ξ,0)^β·sign(ξ')|ξ'|^γ,   ξ(0) = 0, ξ'(0) = 1,
-    Λ = C·D^(1+β)·v0^(γ-2)/m*,
-
-so every collision of a batch takes about the same number of steps, and absolute tolerances mean
-the same thing for a steel bead and a nylon one. The collision is solved in four chained phases,
-each ended by a `diffrax.Event` whose root finder (`SafeNewton`, Newton's method kept inside the
-step by bisection) locates the crossing inside the last step:
-
-0. from first touch to the first peak of the repulsive force (or to maximum overlap, if earlier);
-1. on to maximum overlap, ξ' = 0 (skipped when phase 0 already stopped there);
-2. on to the force turning attractive (for an undamped model, to separation). The condition is
-   written smooth in ξ (see `_Scaled.attraction_margin`), so Newton's method locates it;
-3. through the attractive phase to separation (skipped when there was none).
-
-The phases are one `diffrax.diffeqsolve` run four times in a `lax.fori_loop` (so it is compiled
-once), the state carried from one phase to the next; a skipped phase integrates nothing (`t1 = t0`).
-Batches are solved in chunks (`lax.map` over `vmap`-ped chunks), which keeps the arrays of each
-solver step small enough for the CPU's caches.
+With D = (m*·v0²/K)^(1/(1+α)) and T = D/v0 (docs: "Scaling") every collision of a batch takes
+about the same number of steps, and absolute tolerances mean the same thing for a steel bead and a
+nylon one. Batches are solved in chunks (`lax.map` over `vmap`-ped chunks), which keeps the arrays
+of each solver step small enough for the CPU's caches.
 """
-
-import dataclasses
 
 import diffrax
 import equinox as eqx
@@ -34,8 +17,8 @@ from jaxtyping import Array, ArrayLike, Bool, Float, Int
 import numpy as np
 
 from ._contact import Contact
-from ._models import AbstractForceModel, power, signed_power
-from ._root import SafeNewton
+from ._models import AbstractForceModel
+from ._solve import Scaled as _Scaled, solve_scaled as _solve_scaled, SolverOptions
 from ._validation import check_positive
 
 
@@ -99,101 +82,6 @@ class Trajectory(eqx.Module):
     force: Float[Array, "*batch n"]
 
 
-class SolverOptions(eqx.Module):
-    """How [`collide`][] integrates. All tolerances refer to the dimensionless overlap ξ = δ/D and
-    rate ξ' = v/v0, which are of order 1 during a collision.
-
-    **Fields:**
-
-    - `rtol`, `atol`: the step-size controller's tolerances; `None` picks 1e-8 / 1e-10 in float64
-        and 1e-5 / 1e-7 in float32.
-    - `solver`: a diffrax Runge-Kutta solver with dense output (default `diffrax.Dopri5()`).
-    - `adjoint`: how derivatives pass through the solve. The default
-        `diffrax.RecursiveCheckpointAdjoint()` serves reverse mode (`jax.grad`, `jax.vjp`);
-        for forward mode (`jax.jacfwd`, `jax.jvp`) pass `diffrax.ForwardMode()`. A mismatched pair
-        raises an error from JAX.
-    - `max_steps`: the step budget of each of the four phases. Keep it a few hundred for reverse
-        mode, whose memory grows with it.
-    - `max_scaled_time`: the time budget in units of T = D/v0 (an elastic Hertz contact lasts
-        about 3.2 T).
-    """
-
-    rtol: float | None = None
-    atol: float | None = None
-    solver: diffrax.AbstractSolver = diffrax.Dopri5()
-    adjoint: diffrax.AbstractAdjoint = diffrax.RecursiveCheckpointAdjoint()
-    max_steps: int = 512
-    max_scaled_time: float = 1e3
-
-    def __check_init__(self):
-        check_positive("rtol", self.rtol)
-        check_positive("atol", self.atol)
-        check_positive("max_scaled_time", self.max_scaled_time)
-        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1:
-            raise ValueError(f"`max_steps` must be a positive integer, got {self.max_steps!r}")
-        if not isinstance(self.solver, diffrax.AbstractSolver):
-            raise TypeError(f"`solver` must be a diffrax solver, got {self.solver!r}")
-        if not isinstance(self.adjoint, diffrax.AbstractAdjoint):
-            raise TypeError(f"`adjoint` must be a diffrax adjoint, got {self.adjoint!r}")
-
-    def tolerances(self, dtype) -> tuple:
-        """(rtol, atol, root-finder tolerance) for computations in `dtype`."""
-        double = jnp.finfo(dtype).bits == 64
-        rtol = self.rtol if self.rtol is not None else (1e-8 if double else 1e-5)
-        atol = self.atol if self.atol is not None else (1e-10 if double else 1e-7)
-        root = jnp.maximum(jnp.minimum(rtol, atol) * 1e-2, 10 * jnp.finfo(dtype).eps)
-        return rtol, atol, root
-
-    def traced(self, dtype) -> "SolverOptions":
-        """These options with the tolerances and the time budget as `dtype` arrays (defaults filled
-        in), so that a jit-compiled solve does not recompile for new values of them."""
-        rtol, atol, _ = self.tolerances(dtype)
-        return dataclasses.replace(
-            self,
-            rtol=jnp.asarray(rtol, dtype),
-            atol=jnp.asarray(atol, dtype),
-            max_scaled_time=jnp.asarray(self.max_scaled_time, dtype),
-        )
-
-
-class _Scaled(eqx.Module):
-    """The dimensionless problem: exponents and the group Λ."""
-
-    alpha: ArrayLike
-    beta: ArrayLike
-    gamma: ArrayLike
-    lam: Array
-
-    def force(self, y):
-        """The dimensionless force -ξ'' (positive = repulsive)."""
-        xi = jnp.maximum(y[0], 0.0)
-        return power(xi, self.alpha) + self.lam * power(xi, self.beta) * signed_power(y[1], self.gamma)
-
-    def vector_field(self, t, y, args):
-        del t, args
-        return jnp.stack([y[1], -self.force(y)])
-
-    def force_rate(self, y):
-        """d(force)/dτ along the flow: zero at a peak of the repulsive force."""
-        _, rate = jax.jvp(self.force, (y,), (self.vector_field(None, y, None),))
-        return rate
-
-    def attraction_margin(self, y, threshold):
-        """Positive while the force is repulsive during the rebound, zero when it turns attractive.
-
-        With β < α the force -ξ^β·(ξ^(α-β) - Λ|ξ'|^γ) on the way out turns attractive when
-        ξ = (Λ|ξ'|^γ)^(1/(α-β)), always before ξ reaches 0 when Λ > 0. Written this way the
-        condition is smooth in ξ, where the force itself is steep near separation. `threshold` is
-        `self.attraction_threshold()`, computed once per solve.
-        """
-        rebound = jnp.maximum(-y[1], 0.0)
-        return y[0] - threshold * power(rebound, self.gamma / (self.alpha - self.beta))
-
-    def attraction_threshold(self):
-        """Λ^(1/(α-β)), the constant factor of `attraction_margin`."""
-        return power(self.lam, 1.0 / (self.alpha - self.beta))
-
-
 def _scale(model: AbstractForceModel, contact: Contact, v0):
     """(problem, D in m, T in s, force scale in N, valid) for one impact velocity v0 (m/s).
 
@@ -222,167 +110,22 @@ def _scale(model: AbstractForceModel, contact: Contact, v0):
     return problem, length, length / v0, mass * v0**2 / length, valid
 
 
-def _phase(problem, options, dtype, phase, y0, t0, t1, root_finder):
-    """One event-terminated solve of phase `phase` (traced, 0-3) from (t0, y0) towards t1.
-
-    All four phases share this one `diffeqsolve` (so it is compiled once): the event has two
-    conditions, whose meaning depends on `phase` (see `_solve_scaled`); a condition that does not
-    apply is held at 1 and never crosses zero.
-
-    Returns (t, y, whether each condition fired, accepted steps, whether any fired).
-    """
-    rtol, atol, _ = options.tolerances(dtype)
-
-    threshold = problem.attraction_threshold()
-    # `phase` is not batched under `vmap` (it is the `fori_loop` counter), so `switch` evaluates
-    # only the condition of the current phase at each step.
-    conditions = [
-        lambda y: problem.force_rate(y),
-        lambda y: y[1],
-        lambda y: problem.attraction_margin(y, threshold),
-        lambda y: y[0],
-    ]
-
-    # diffrax pairs each condition with a Python 0.0 in a `lax.cond`, so the conditions must have
-    # JAX's default float dtype: float64 under x64 even when the solve runs in float32.
-    default = jnp.result_type(float)
-
-    def first(t, y, args, **kwargs):
-        del t, args, kwargs
-        return jax.lax.switch(phase, conditions, y).astype(default)
-
-    def second(t, y, args, **kwargs):
-        del t, args, kwargs
-        return jnp.where(phase == 0, y[1], 1.0).astype(default)
-
-    sol = diffrax.diffeqsolve(
-        diffrax.ODETerm(problem.vector_field),
-        options.solver,
-        t0,
-        t1,
-        None,
-        y0,
-        saveat=diffrax.SaveAt(t1=True),
-        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol),
-        event=diffrax.Event((first, second), root_finder, direction=False),
-        max_steps=options.max_steps,
-        adjoint=options.adjoint,
-        throw=False,
-    )
-    # A phase that ends non-finite (a stiff, over-damped solve whose last, rejected step overflowed,
-    # read back through diffrax's batched event interpolation) reports its start instead, with
-    # no event: the collision is then flagged as not separated, with finite fields.
-    t, y = sol.ts[-1], sol.ys[-1]
-    finite = jnp.isfinite(t) & jnp.all(jnp.isfinite(y))
-    mask = jnp.stack(sol.event_mask) & finite
-    t, y = jnp.where(finite, t, t0), jnp.where(finite, y, y0)
-    return t, y, mask, sol.stats["num_steps"], jnp.any(mask)
-
-
-def _solve_scaled(problem: _Scaled, options: SolverOptions, dtype):
-    """The four phases for one dimensionless problem. Returns a dict of dimensionless results.
-
-    0. to the first peak of the repulsive force, or to maximum overlap if that comes first;
-    1. to maximum overlap (skipped if phase 0 ended there);
-    2. to the force turning attractive, or to separation;
-    3. through the attractive phase to separation (skipped if there was none).
-
-    The phases run in a `lax.fori_loop` over one compiled solve; a skipped phase integrates from
-    t to t.
-    """
-    _, _, root_tol = options.tolerances(dtype)
-    newton = SafeNewton(rtol=root_tol, atol=root_tol)
-    t_max = jnp.asarray(options.max_scaled_time, dtype)
-    zero = jnp.zeros((), dtype)
-    y_start = jnp.array([0.0, 1.0], dtype)
-
-    def run(phase, state):
-        t, y, go, ts, ys, fired, steps, at_max = state
-        t_end = jnp.where(go, t_max, t)
-        t_new, y_new, mask, n, hit = _phase(problem, options, dtype, phase, y, t, t_end, newton)
-        hit = hit & go
-        # Whether the next phase runs, and from where.
-        skip_next = jnp.where(phase == 0, mask[1] | (y_new[1] <= 0), False)
-        attracted = hit & (y_new[0] > 0)
-        go_next = jnp.select(
-            [phase == 0, phase == 1, phase == 2],
-            [hit & ~skip_next, hit | at_max, attracted],
-            False,
-        )
-        at_max = jnp.where(phase == 0, hit & skip_next, at_max)
-        t_new = jnp.where(go, t_new, t)
-        y_new = jnp.where(go, y_new, y)
-        return (
-            t_new,
-            y_new,
-            go_next,
-            ts.at[phase].set(t_new),
-            ys.at[phase].set(y_new),
-            fired.at[phase].set(hit),
-            steps + jnp.where(go, n, 0),
-            at_max,
-        )
-
-    init = (
-        zero,
-        y_start,
-        jnp.array(True),
-        jnp.zeros(4, dtype),
-        jnp.zeros((4, 2), dtype),
-        jnp.zeros(4, bool),
-        jnp.zeros((), jnp.int32),
-        jnp.array(False),
-    )
-    _, _, _, ts, ys, fired, steps, at_max = jax.lax.fori_loop(0, 4, run, init)
-    compressed = fired[1] | at_max
-    y0, y1, y2, y3 = ys
-    fired2 = fired[2] & compressed
-    attracted = fired2 & (y2[0] > 0)
-    t_end = jnp.where(attracted, ts[3], ts[2])
-    # The models only dissipate (the dashpot force opposes the motion), so at separation and at
-    # the turn to attraction -1 ≤ ξ' ≤ 0 holds exactly; the clip keeps the integration error
-    # (about 1e-7 at the defaults) from taking a nearly elastic restitution above 1, or a barely
-    # separating one below 0.
-    u_end = jnp.clip(jnp.where(attracted, y3[1], y2[1]), -1.0, 0.0)
-    # A crossing at a speed below the solve's resolution is the numerical end of an overlap that
-    # creeps towards 0 (over-damped), not a rebound.
-    _, atol, _ = options.tolerances(dtype)
-    resolved = -u_end > 100 * atol
-    separated = ((fired2 & ~attracted) | (attracted & fired[3])) & resolved
-    # The state at the end of the repulsive phase (or of the budget, if it never ended).
-    u_rep = jnp.where(fired2, jnp.clip(y2[1], -1.0, 0.0), y2[1])
-    forces = jnp.stack([problem.force(y_start), problem.force(y0), problem.force(y1)])
-    return dict(
-        restitution=jnp.where(separated, -u_end, 0.0),
-        restitution_no_attraction=jnp.where(fired2, -u_rep, 0.0),
-        contact_time=t_end,
-        repulsive_time=jnp.where(fired2, ts[2], t_end),
-        max_overlap=y1[0],
-        max_force=jnp.max(forces),
-        impulse_repulsive=1.0 - u_rep,
-        impulse_attractive=jnp.where(attracted, u_end - u_rep, 0.0),
-        separated=separated,
-        num_steps=steps,
-        t_end=t_end,
-    )
-
-
 def _collide_one(model, contact, v0, options):
     problem, length, time, force, valid = _scale(model, contact, v0)
     s = _solve_scaled(problem, options, v0.dtype)
     momentum = contact.mass * v0
     nan = lambda x: jnp.where(valid, x, jnp.nan)  # noqa: E731
     return Collision(
-        restitution=nan(s["restitution"]),
-        restitution_no_attraction=nan(s["restitution_no_attraction"]),
-        contact_time=nan(time * s["contact_time"]),
-        repulsive_time=nan(time * s["repulsive_time"]),
-        max_overlap=nan(length * s["max_overlap"]),
-        max_force=nan(force * s["max_force"]),
-        impulse_repulsive=nan(momentum * s["impulse_repulsive"]),
-        impulse_attractive=nan(momentum * s["impulse_attractive"]),
-        separated=s["separated"] & valid,
-        num_steps=s["num_steps"],
+        restitution=nan(s.restitution),
+        restitution_no_attraction=nan(s.restitution_no_attraction),
+        contact_time=nan(time * s.contact_time),
+        repulsive_time=nan(time * s.repulsive_time),
+        max_overlap=nan(length * s.max_overlap),
+        max_force=nan(force * s.max_force),
+        impulse_repulsive=nan(momentum * s.impulse_repulsive),
+        impulse_attractive=nan(momentum * s.impulse_attractive),
+        separated=s.separated & valid,
+        num_steps=s.num_steps,
     )
 
 
@@ -583,11 +326,11 @@ def collide(
 
 def _trajectory_one(model, contact, v0, options, n):
     problem, length, time, force, _ = _scale(model, contact, v0)
-    t_end = _solve_scaled(problem, options, v0.dtype)["t_end"]
+    t_end = jax.lax.stop_gradient(_solve_scaled(problem, options, v0.dtype).contact_time)
     rtol, atol, _ = options.tolerances(v0.dtype)
     ts = t_end * jnp.linspace(0.0, 1.0, n, dtype=v0.dtype)
     sol = diffrax.diffeqsolve(
-        diffrax.ODETerm(problem.vector_field),
+        diffrax.ODETerm(lambda t, y, args: jnp.stack([y[1], -problem.force(y[0], y[1])])),
         options.solver,
         0.0,
         t_end,
@@ -595,8 +338,7 @@ def _trajectory_one(model, contact, v0, options, n):
         jnp.array([0.0, 1.0], v0.dtype),
         saveat=diffrax.SaveAt(ts=ts),
         stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol),
-        max_steps=4 * options.max_steps,
-        adjoint=options.adjoint,
+        max_steps=8 * options.max_steps,
         throw=False,
     )
     ys = sol.ys
@@ -604,7 +346,7 @@ def _trajectory_one(model, contact, v0, options, n):
         t=time * ts,
         overlap=length * ys[:, 0],
         velocity=v0 * ys[:, 1],
-        force=-force * jax.vmap(problem.force)(ys),
+        force=-force * jax.vmap(problem.force)(ys[:, 0], ys[:, 1]),
     )
 
 

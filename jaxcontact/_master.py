@@ -490,7 +490,7 @@ def _solve_grid(exponents, log_lam, n, options):
         def one(x, g):
             problem = _Scaled(alpha, beta, g if gamma is None else gamma, 10.0**x)
             s = _solve_scaled(problem, options, jnp.float64)
-            return {f: s[f] for f in FIELDS} | {"separated": s["separated"]}
+            return {f: getattr(s, f) for f in FIELDS} | {"separated": s.separated}
 
         return jax.lax.map(lambda a: jax.vmap(one)(*a), (x, g), batch_size=None)
 
