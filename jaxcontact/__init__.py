@@ -17,7 +17,6 @@ from ._collide import (
     collide as collide,
     Collision as Collision,
     elastic_max_overlap as elastic_max_overlap,
-    SolverOptions as SolverOptions,
     Trajectory as Trajectory,
     trajectory as trajectory,
 )
@@ -61,5 +60,11 @@ from ._restitution_data import (
     write_restitution as write_restitution,
 )
 from ._root import SafeNewton as SafeNewton
+from ._solve import (
+    Scaled as Scaled,
+    ScaledCollision as ScaledCollision,
+    solve_scaled as solve_scaled,
+    SolverOptions as SolverOptions,
+)
 
 __version__ = "0.1.0"

@@ -18,7 +18,6 @@ from collections.abc import Callable, Sequence
 import math
 from typing import Any
 
-import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -212,28 +211,20 @@ def _statistics(r, jacobian, data, config):
     return step, covariance, identifiable
 
 
-def _converged(r, jacobian, theta, data, config, history, k):
+def _converged(r, jacobian, theta, data, config):
     """Whether the fit has converged at θ: the Gauss-Newton step there is below tol·(1 + max|θ|),
-    or below 1e-3 of each parameter's standard error (a step the data cannot tell from zero), or the
-    loss has stopped falling (relative change below 1e-10 since the previous iteration) with the
-    step below 0.1 of each standard error.
+    or below 1e-3 of each parameter's standard error (a step the data cannot tell from zero).
 
-    The last two tests are needed because the Jacobian carries the solve's own error, which, times
-    the residuals, puts a floor under the computed step of about that relative error times
-    √(N - p) standard errors: about 1e-5 relative for the non-Newtonian dashpot, but up to about 1%
-    for models with β < 1 (KK, TS, LH), whose forward-mode derivatives are less accurate (the
-    step-size controller does not control the tangent's error, and δ^β is not smooth at δ = 0).
-    There the optimiser stalls a few hundredths of a standard error from the optimum.
+    The Jacobian is exact to the solve's tolerance (forward sensitivities of a solve with smooth
+    ends), so the computed step falls to the solve's own error at the optimum: about 1e-8 relative
+    at the defaults, far below either test.
     """
     step, covariance, identifiable = _statistics(r, jacobian, data, config)
     tolerance = config.tol * (1.0 + jnp.max(jnp.abs(theta)))
     errors = jnp.sqrt(jnp.diagonal(covariance))
-    loss = jnp.sum(r**2)
-    previous_loss = jnp.where(k > 0, history[jnp.maximum(k - 1, 0)], jnp.inf)
-    stalled = loss >= previous_loss * (1.0 - 1e-10)
     # (Infinite errors, as with no degrees of freedom left, make no step negligible.)
     known = identifiable & jnp.all(jnp.isfinite(errors))
-    negligible = known & jnp.all(jnp.abs(step) <= jnp.where(stalled, 0.1, 1e-3) * errors)
+    negligible = known & jnp.all(jnp.abs(step) <= 1e-3 * errors)
     return (jnp.max(jnp.abs(step)) <= tolerance) | negligible
 
 
@@ -255,7 +246,7 @@ def _fit_optax(theta0, family, contact, data, config):
         r, jacobian = data.residuals(e), data.residual_jacobian(jacobian)
         value = jnp.sum(r**2)
         grad = 2.0 * jacobian.T @ r
-        converged = _converged(r, jacobian, theta, data, config, history, k)
+        converged = _converged(r, jacobian, theta, data, config)
         bad = ~jnp.isfinite(value) | ~jnp.all(jnp.isfinite(grad))
         history = history.at[k].set(value)
         _report(config, k, value)
@@ -294,7 +285,7 @@ def _fit_lm(theta0, family, contact, data, config):
         # which also fires when a heavily damped step is merely short.
         r, jacobian = state.f_info.residual, state.f_info.jac.as_matrix()
         loss = jnp.sum(r**2)
-        converged = _converged(r, jacobian, theta, data, config, history, k)
+        converged = _converged(r, jacobian, theta, data, config)
         history = history.at[k].set(loss)
         _report(config, k, loss)
         failed = (result != optx.RESULTS.successful) | ~jnp.all(jnp.isfinite(theta))
@@ -553,7 +544,9 @@ def calibrate_batch(
         raise ValueError(f"`method` must be 'optax' or 'lm', got {method!r}")
     _check_batching(None, mesh)
     if "adjoint" in solver_options:
-        raise ValueError("`adjoint` is chosen by `gradients` ('forward' or 'reverse')")
+        raise ValueError(
+            "`adjoint` does not apply: derivatives are exact sensitivities (`gradients` picks the mode)"
+        )
     if optimizer is not None and method != "optax":
         raise ValueError("`optimizer` applies to method='optax' only")
     if isinstance(v0, (np.ndarray, jax.Array)) or isinstance(restitution, (np.ndarray, jax.Array)):
@@ -612,7 +605,6 @@ def calibrate_batch(
     batch = jtu.tree_map(stack, *data)
     if method == "optax" and optimizer is None:
         optimizer = _default_optimizer()
-    adjoint = diffrax.ForwardMode() if gradients == "forward" else diffrax.RecursiveCheckpointAdjoint()
     solver_options.setdefault("max_steps", 256)
     config = _Config(
         method=method,
@@ -621,7 +613,7 @@ def calibrate_batch(
         buffer=max(steps, 256),
         weighted=sigma is not None,
         progress=progress,
-        options=SolverOptions(adjoint=adjoint, **solver_options).traced(dtype),
+        options=SolverOptions(**solver_options).traced(dtype),
         steps=jnp.asarray(steps),
         tol=jnp.asarray(tol, dtype),
     )
@@ -685,12 +677,10 @@ def calibrate(
     - `steps`: the iteration budget (default 200 for optax, 100 for lm).
     - `tol`: the tolerance on the parameters (log μ, n, ...): the fit stops, converged, when the
         Gauss-Newton step at the current point is below `tol·(1 + max|θ|)`, or below 1e-3 of each
-        parameter's standard error, or below 0.1 of it once the loss has stopped falling (the
-        derivatives through the solve are accurate to about 1e-5 relative for the non-Newtonian
-        dashpot but only about 1% for KK, TS and LH, which puts a floor under the step).
+        parameter's standard error.
     - `gradients`: how each point's restitution is differentiated through the solve and its event
-        times: `"forward"` (default; `diffrax.ForwardMode`, one tangent per free parameter) or
-        `"reverse"` (`RecursiveCheckpointAdjoint`; compiles about 2x slower).
+        times: `"forward"` (default; `jax.jacfwd`, one tangent per free parameter) or `"reverse"`
+        (`jax.jacrev`). Both give the same exact sensitivities.
     - `progress`: a function `(iteration, loss)` called from inside the compiled loop at every
         iteration (through `jax.debug.callback`), or `None`.
     - `**solver_options`: fields of [`SolverOptions`][] except `adjoint` (which `gradients` picks);

@@ -258,9 +258,10 @@ def collide(
 
     One call is one jit-compiled computation, `jax.vmap`-ped over the velocities; later calls with
     new values of the same shapes reuse the compilation. `collide` composes with the user's own
-    `jax.jit`, `jax.vmap` (over models, contacts or velocities) and derivatives: with the default
-    adjoint use `jax.grad`/`jax.vjp`; for `jax.jacfwd`/`jax.jvp` pass
-    `adjoint=diffrax.ForwardMode()`.
+    `jax.jit`, `jax.vmap` (over models, contacts or velocities) and derivatives in either mode (`jax.grad`,
+    `jax.vjp`, `jax.jacfwd`, `jax.jvp`): they are exact forward sensitivities of a solve with
+    smooth ends (see [`solve_scaled`][jaxcontact.solve_scaled]), within about 1e-8 relative at
+    the defaults. Second derivatives raise `NotImplementedError`.
 
     **Arguments:**
 
@@ -283,7 +284,7 @@ def collide(
         spring-dashpot, inside the tables' range of Λ (and n). Outside it nothing is
         extrapolated: concrete inputs raise `ValueError`, traced ones give NaN with
         `separated=False`. `num_steps` is 0; `chunk_size`, `mesh` and solver options do not apply.
-    - `**solver_options`: fields of [`SolverOptions`][] (`rtol`, `atol`, `solver`, `adjoint`,
+    - `**solver_options`: fields of [`SolverOptions`][] (`rtol`, `atol`, `solver`,
         `max_steps`, `max_scaled_time`).
 
     **Returns:**

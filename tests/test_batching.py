@@ -63,9 +63,9 @@ def test_chunks_and_a_mesh_of_two_cpu_devices_give_the_same_results():
             np.testing.assert_array_equal(np.asarray(other.num_steps), np.asarray(one.num_steps))
 
         # A mesh solves forward only, and says so under differentiation.
-        import diffrax, jax.numpy as jnp
-        mu = lambda th: jc.collide(jc.NonNewtonianDashpot(th, 1.48), contact, v0[:4], mesh=jc.batch_mesh(),
-                                   adjoint=diffrax.ForwardMode()).restitution
+        import jax.numpy as jnp
+        mu = lambda th: jc.collide(jc.NonNewtonianDashpot(th, 1.48), contact, v0[:4],
+                                   mesh=jc.batch_mesh()).restitution
         try:
             jax.jacfwd(mu)(jnp.asarray(1.74e5))
             raise AssertionError("no error")

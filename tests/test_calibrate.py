@@ -133,7 +133,7 @@ def test_starting_model_is_exact_for_tsuji(materials):
         (dict(steps=0), "`steps` must be a positive integer"),
         (dict(tol=-1.0), "`tol`"),
         (dict(model=jc.Hertz()), "has no damping parameters"),
-        (dict(adjoint=diffrax.ForwardMode()), "`adjoint` is chosen"),
+        (dict(adjoint=diffrax.ForwardMode()), "`adjoint` does not apply"),
         (dict(method="lm", optimizer=object()), "`optimizer` applies to method='optax'"),
     ],
 )

@@ -2,7 +2,6 @@
 path's recovery of Table 3, and the loss gradient against central differences of tight solves in
 forward and reverse mode."""
 
-import diffrax
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -34,7 +33,6 @@ def test_loss_gradient_matches_central_differences(table3, gradients):
     start = jc.NonNewtonianDashpot(np.exp(theta[0]), theta[1])
     _, family = _calibrate._encode(start, contact, jnp.float64)
     data = _calibrate._Data(jnp.asarray(V0), jnp.asarray(e), jnp.ones(12), jnp.ones(12, bool))
-    adjoint = diffrax.ForwardMode() if gradients == "forward" else diffrax.RecursiveCheckpointAdjoint()
     config = _calibrate._Config(
         method="optax",
         gradients=gradients,
@@ -42,7 +40,7 @@ def test_loss_gradient_matches_central_differences(table3, gradients):
         buffer=1,
         weighted=False,
         progress=None,
-        options=SolverOptions(adjoint=adjoint, **TIGHT),
+        options=SolverOptions(**TIGHT),
         steps=jnp.asarray(1),
         tol=jnp.asarray(1e-8),
     )

@@ -1,6 +1,5 @@
 """Derivatives through the solve and the event times, against central differences of tight solves."""
 
-import diffrax
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -48,7 +47,7 @@ def _args(contact):
 
 def test_forward_mode_matches_central_differences(contact):
     args = _args(contact)
-    fwd = dict(TIGHT, adjoint=diffrax.ForwardMode())
+    fwd = TIGHT
     jac = jax.jacfwd(lambda *a: _outputs(*a, V, **fwd), argnums=(0, 1, 2, 3, 4))(*args)
     for i in range(5):
         fd = _central(lambda *a: _outputs(*a, V, **TIGHT), args, i)
@@ -58,7 +57,7 @@ def test_forward_mode_matches_central_differences(contact):
 
 def test_velocity_derivative(contact):
     args = _args(contact)
-    fwd = dict(TIGHT, adjoint=diffrax.ForwardMode())
+    fwd = TIGHT
     d = jax.jacfwd(lambda v: _outputs(*args, v, **fwd))(V)
     d = jnp.einsum("fii->fi", d)  # each output depends on its own v0 only
     h = 1e-6 * V

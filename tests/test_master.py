@@ -1,7 +1,6 @@
 """The master-curve fast path (`collide(..., method="master")`) and its inverse, against the ODE
 path at fresh random points (not table points), the scaling law's monotonicity, and `calibrate`."""
 
-import diffrax
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -105,7 +104,7 @@ def test_gradients_match_the_ode_path(table3):
 
     theta = jnp.array([np.log(true.mu), true.n])
     fast = jax.jacfwd(lambda t: e(t, "master"))(theta)
-    slow = jax.jacfwd(lambda t: e(t, "ode", adjoint=diffrax.ForwardMode(), **TIGHT))(theta)
+    slow = jax.jacfwd(lambda t: e(t, "ode", **TIGHT))(theta)
     np.testing.assert_allclose(fast, slow, rtol=1e-3, atol=5e-5)
 
 

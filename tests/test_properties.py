@@ -3,7 +3,6 @@ with any of the models, `tests/helpers.py: physical_rows`. Each example is a bat
 one compiled call, so the examples share a compilation; the large sweep is
 `benchmarks/physical_range_sweep.py`."""
 
-import diffrax
 from hypothesis import given, HealthCheck, settings
 import hypothesis.strategies as st
 import jax
@@ -48,7 +47,7 @@ def _gradients(rows):
 
     def e(theta, r):
         r = dict(r, damping=jnp.exp(theta[0]), gamma=theta[1])
-        return _one(r, adjoint=diffrax.ForwardMode()).restitution
+        return _one(r).restitution
 
     def one(r):
         return jax.jacfwd(e)(jnp.stack([jnp.log(r["damping"]), r["gamma"]]), r)

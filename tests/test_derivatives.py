@@ -1,0 +1,191 @@
+"""Exact derivatives at the default options, in both modes: every output field with respect to
+every model field, every contact field and v0, for every model, against closed forms (Tsuji, the
+linear spring-dashpot, Hertz) and central differences of tight (rtol 1e-12) solves; their
+convergence as rtol tightens; and a clear error for second derivatives."""
+
+import math
+import warnings
+
+import diffrax
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from helpers import hertz_contact_time_factor, TIGHT
+import jaxcontact as jc
+
+FIELDS = [
+    "restitution",
+    "contact_time",
+    "repulsive_time",
+    "max_overlap",
+    "impulse_repulsive",
+    "impulse_attractive",
+]
+CONTACT = [1.31e-3, 3.1e-3, 44e9]  # m* (kg), R* (m), E* (Pa): a 4 mm steel bead on steel
+V = [0.3, 1.7, 4.6]  # m/s
+# name: (the model from its parameters, the parameters in SI units)
+CASES = {
+    "Tsuji": (lambda p: jc.Tsuji(p[0]), [400.0]),
+    "KuwabaraKono": (lambda p: jc.KuwabaraKono(p[0]), [1.5e-3]),
+    "LeeHerrmann": (lambda p: jc.LeeHerrmann(p[0]), [0.5]),
+    "LinearSpringDashpot": (lambda p: jc.LinearSpringDashpot(p[0], p[1]), [2.0e6, 8.0]),
+    "NonNewtonian n=0.55": (lambda p: jc.NonNewtonianDashpot(p[0], p[1]), [30.0, 0.55]),
+    "NonNewtonian n=1.4": (lambda p: jc.NonNewtonianDashpot(p[0], p[1]), [1.6e5, 1.4]),
+    "Hertz": (lambda p: jc.Hertz(), []),
+}
+
+
+def _function(name, **options):
+    """x = (model parameters, m*, R*, E*, v0) ↦ the output fields of one collision."""
+    build, params = CASES[name]
+    k = len(params)
+
+    def fields(x):
+        out = jc.collide(build(x[:k]), jc.Contact(x[k], x[k + 1], x[k + 2]), x[k + 3], **options)
+        return jnp.stack([getattr(out, f) for f in FIELDS])
+
+    return fields
+
+
+def _points(name):
+    _, params = CASES[name]
+    return np.array([params + CONTACT + [v] for v in V])
+
+
+_COMPILED = {}
+
+
+def _derivatives(name):
+    """(x, outputs, forward-mode Jacobian, reverse-mode Jacobian) at the default options, and
+    central differences of tight solves: each (points, fields, inputs). Computed once per model."""
+    if name in _COMPILED:
+        return _COMPILED[name]
+    x = jnp.asarray(_points(name))
+    f = _function(name)
+    values = jax.jit(jax.vmap(f))(x)
+    forward = jax.jit(jax.vmap(jax.jacfwd(f)))(x)
+    reverse = jax.jit(jax.vmap(jax.jacrev(f)))(x)
+    tight = jax.jit(jax.vmap(_function(name, **TIGHT)))
+    h = 1e-5 * x
+    steps = jnp.eye(x.shape[1])[None] * h[:, None, :]  # (points, inputs, inputs)
+    plus = tight((x[:, None, :] + steps).reshape(-1, x.shape[1])).reshape(x.shape[0], x.shape[1], -1)
+    minus = tight((x[:, None, :] - steps).reshape(-1, x.shape[1])).reshape(x.shape[0], x.shape[1], -1)
+    central = np.swapaxes(np.asarray((plus - minus) / (2 * h[:, :, None])), 1, 2)
+    _COMPILED[name] = tuple(np.asarray(a) for a in (x, values, forward, reverse)) + (central,)
+    return _COMPILED[name]
+
+
+def _relative(jac, reference, x, values):
+    """|x_j·(J - J_ref)_ij| over each field's scale: the largest of |f_i| and |x_j·J_ref,ij| (the
+    attractive impulse, a small difference of two velocities, on the repulsive impulse's)."""
+    log_ref = np.abs(reference * x[:, None, :])
+    scale = np.maximum(np.abs(values), log_ref.max(axis=2))
+    scale[:, FIELDS.index("impulse_attractive")] = scale[:, FIELDS.index("impulse_repulsive")]
+    return np.abs((jac - reference) * x[:, None, :]) / scale[:, :, None]
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_both_modes_match_central_differences_of_tight_solves(name):
+    x, values, forward, reverse, central = _derivatives(name)
+    assert np.all(np.isfinite(forward)) and np.all(np.isfinite(reverse))
+    for jac in (forward, reverse):
+        err = _relative(jac, central, x, values)
+        assert np.max(err) < 1e-6, (name, np.unravel_index(np.argmax(err), err.shape), np.max(err))
+    # The two modes transpose one linear map: they agree to rounding.
+    np.testing.assert_allclose(forward, reverse, rtol=1e-9, atol=1e-12 * np.abs(forward).max())
+
+
+def _tsuji_restitution(x):
+    """Tsuji's exact e = exp(-πζ/√(1-ζ²)), ζ = C/√(5·m*·K), K = 4/3·E*·√R*."""
+    damping, mass, radius, modulus, _ = x
+    zeta = damping / jnp.sqrt(5.0 * mass * 4.0 / 3.0 * modulus * jnp.sqrt(radius))
+    return jnp.exp(-jnp.pi * zeta / jnp.sqrt(1.0 - zeta**2))
+
+
+def _lsd_exact(x):
+    """The linear spring-dashpot's e, contact time, repulsive time and δ_max in closed form."""
+    k, c, m, _, _, v0 = x
+    omega0 = jnp.sqrt(k / m)
+    zeta = c / (2.0 * jnp.sqrt(m * k))
+    omega = omega0 * jnp.sqrt(1.0 - zeta**2)
+    decay = zeta * omega0
+    t_max = jnp.arctan2(omega, decay) / omega
+    # The force k·δ + c·v turns attractive where tan(ω t) = -c·ω/(k - c·ζ·ω0).
+    t_rep = (jnp.pi - jnp.arctan2(c * omega, k - c * decay)) / omega
+    return jnp.stack(
+        [
+            jnp.exp(-jnp.pi * zeta / jnp.sqrt(1.0 - zeta**2)),
+            jnp.pi / omega,
+            t_rep,
+            v0 / omega * jnp.exp(-decay * t_max) * jnp.sin(omega * t_max),
+        ]
+    )
+
+
+def test_tsuji_restitution_derivatives_match_the_closed_form():
+    x, values, forward, reverse, _ = _derivatives("Tsuji")
+    exact = np.asarray(jax.vmap(jax.grad(_tsuji_restitution))(jnp.asarray(x)))
+    np.testing.assert_allclose(values[:, 0], jax.vmap(_tsuji_restitution)(jnp.asarray(x)), rtol=1e-7)
+    for jac in (forward, reverse):
+        log_err = np.abs((jac[:, 0] - exact) * x) / values[:, :1]
+        assert np.max(log_err) < 1e-6, log_err
+
+
+def test_linear_spring_dashpot_derivatives_match_the_closed_form():
+    x, values, forward, reverse, _ = _derivatives("LinearSpringDashpot")
+    exact = np.asarray(jax.vmap(jax.jacfwd(_lsd_exact))(jnp.asarray(x)))
+    np.testing.assert_allclose(values[:, :4], jax.vmap(_lsd_exact)(jnp.asarray(x)), rtol=1e-7)
+    for jac in (forward, reverse):
+        log_err = np.abs((jac[:, :4] - exact) * x[:, None, :]) / np.abs(values[:, :4, None])
+        assert np.max(log_err) < 1e-6, log_err
+
+
+def test_hertz_derivatives_follow_its_exact_scaling():
+    """δ_max = (5m*v0²/4K)^(2/5) and t_c ∝ δ_max/v0, K = 4/3·E*·√R*: their logarithmic
+    derivatives in (m*, R*, E*, v0) are (2/5, -1/5, -2/5, 4/5) and (2/5, -1/5, -2/5, -1/5)."""
+    x, values, forward, reverse, _ = _derivatives("Hertz")
+    m, radius, modulus, v0 = x.T
+    dmax = (5 * m * v0**2 / (4 * 4 / 3 * modulus * np.sqrt(radius))) ** 0.4
+    np.testing.assert_allclose(values[:, 3], dmax, rtol=1e-7)
+    np.testing.assert_allclose(values[:, 1], hertz_contact_time_factor() * dmax / v0, rtol=1e-7)
+    for jac in (forward, reverse):
+        log = jac * x[:, None, :] / values[:, :, None]
+        np.testing.assert_allclose(log[:, 3], np.tile([0.4, -0.2, -0.4, 0.8], (3, 1)), atol=1e-6)
+        np.testing.assert_allclose(log[:, 1], np.tile([0.4, -0.2, -0.4, -0.2], (3, 1)), atol=1e-6)
+        np.testing.assert_allclose(jac[:, 0], 0.0, atol=1e-6)  # e = 1 at every v0
+
+
+def test_derivative_error_falls_as_rtol_tightens():
+    """Tsuji's de/dC against the closed form from rtol 1e-6 to 1e-11: one compilation (the
+    tolerances are traced)."""
+    rtols = np.array([1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11])
+    x = jnp.asarray(_points("Tsuji"))
+    exact = np.asarray(jax.vmap(jax.grad(_tsuji_restitution))(x))[:, 0]
+
+    @jax.jit
+    def derivative(rtol):
+        f = lambda xi: _function("Tsuji", rtol=rtol, atol=rtol * 1e-2, max_steps=4096)(xi)[0]  # noqa: E731
+        return jax.vmap(jax.grad(f))(x)[:, 0]
+
+    errors = np.array([np.max(np.abs(np.asarray(derivative(r)) / exact - 1)) for r in rtols])
+    slope = np.polyfit(np.log10(rtols), np.log10(errors), 1)[0]
+    assert slope > 0.7, errors
+    assert np.all(errors[2:] < 1e-6), errors
+    assert errors[-1] < 1e-9, errors
+
+
+def test_second_derivatives_raise_a_clear_error():
+    contact = jc.Contact(*CONTACT)
+    f = lambda c: jc.collide(jc.Tsuji(c), contact, 1.0).restitution  # noqa: E731
+    with pytest.raises(NotImplementedError, match="second derivatives"):
+        jax.hessian(f)(400.0)
+
+
+def test_adjoint_is_deprecated():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        jc.SolverOptions(adjoint=diffrax.ForwardMode())
+    assert any(issubclass(w.category, DeprecationWarning) and "ignored" in str(w.message) for w in caught)
+    assert math.isclose(jc.SolverOptions().max_scaled_time, 1e3)
