@@ -150,8 +150,13 @@ def _collide_flat(model, contact, v0, options, layout, mesh):
     v0 = v0.reshape(devices, *layout)
 
     def local(model, contact, v0):
+        # One device's block, (1, chunks, width). (Each transformation of the solve adds to the
+        # time it takes to trace, so a single chunk is not wrapped in a `lax.map`.)
         one = jax.vmap(lambda v: _collide_one(model, contact, v, options))
-        return jax.vmap(lambda chunks: jax.lax.map(one, chunks))(v0)
+        chunks = v0[0]
+        if chunks.shape[0] == 1:
+            return jtu.tree_map(lambda x: x[None, None], one(chunks[0]))
+        return jtu.tree_map(lambda x: x[None], jax.lax.map(one, chunks))
 
     out = local(model, contact, v0) if mesh is None else _split(local, model, contact, v0, mesh)
     return jtu.tree_map(lambda x: x.reshape(-1), out)

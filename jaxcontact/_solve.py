@@ -54,6 +54,8 @@ import warnings
 import diffrax
 import equinox as eqx
 import jax
+from jax.extend.core import Primitive
+from jax.interpreters import ad, batching, mlir
 import jax.numpy as jnp
 from jaxtyping import Array, ArrayLike, Bool, Float, Int
 
@@ -164,20 +166,20 @@ class Scaled(eqx.Module):
         return jnp.where(mode == TIME, y[1], jnp.maximum(w, 0.0) ** self.q)
 
     def field(self, mode, s, y):
-        """d(t, ξ, u)/ds for the segment's independent variable s: t, w or -w."""
+        """d(t, ξ, u)/ds for the segment's independent variable s: t, w or -w.
+
+        (Written with `where`, not `lax.switch`: a conditional in each stage of each step costs
+        more on a CPU than computing both forms, which XLA fuses into one loop.)
+        """
+        q = self.q
         u = y[2]
-
-        def in_w(sign):
-            q = self.q
-            w = jnp.maximum(sign * s, 0.0)
-            dxi = sign * q * w ** (q - 1)  # dξ/ds
-            dt = dxi / u
-            return jnp.stack([dt, dxi, -dt * self.force(w**q, u)])
-
-        def in_time():
-            return jnp.stack([jnp.ones_like(u), u, -self.force(y[1], u)])
-
-        return jax.lax.switch(mode, [lambda: in_w(1.0), in_time, lambda: in_w(-1.0)])
+        time = mode == TIME
+        sign = jnp.where(mode == EXIT, -1.0, 1.0)
+        w = jnp.maximum(sign * s, 0.0)
+        dxi = sign * q * w ** (q - 1)  # dξ/ds in a w-segment
+        dt = jnp.where(time, 1.0, dxi / jnp.where(time, 1.0, u))
+        xi = jnp.where(time, y[1], w**q)
+        return jnp.stack([dt, jnp.where(time, u, dxi), -dt * self.force(xi, u)])
 
     def force_rate(self, xi, u):
         """df/dt along the flow at (ξ, u), ξ > 0: zero at a peak of the repulsive force."""
@@ -276,63 +278,71 @@ class _Carry(eqx.Module):
     steps: Array
 
 
+FIRST_KINDS = (0, 1, 2, 1, 3, 4, 5, 1)  # per segment: which of the first conditions applies
+SECOND_KINDS = (0, 0, 1, 1, 2, 2, 3, 3)
+
+
 def _conditions(problem, k, peak, attracted, t_max, u_min):
-    """The three event conditions of segment `k` (a condition that does not apply is held at 1)."""
+    """The two event conditions of segment `k` (a condition that does not apply is held at 1).
+
+    The first marks what happens (a force peak, the force turning attractive, separation in
+    time); the second ends the segment's variable (a hand-over between w and time, maximum
+    overlap, or, in the exit, a creeping overlap or the time budget).
+    """
     mode = jnp.asarray(SEGMENT_MODES)[k]
-    one = lambda xi, u: jnp.ones_like(u)  # noqa: E731
     first = [
-        lambda xi, u: problem.entry_force_rate(xi, u),
-        one,
-        lambda xi, u: jnp.where(peak, 1.0, problem.force_rate(xi, u)),
-        one,
-        lambda xi, u: problem.attraction_margin(xi, u),
-        lambda xi, u: xi,
-        lambda xi, u: jnp.where(attracted, 1.0, problem.attraction_margin(xi, u)),
-        one,
+        lambda xi, y: problem.entry_force_rate(xi, y[2]),
+        lambda xi, y: jnp.ones_like(xi),
+        lambda xi, y: jnp.where(peak, 1.0, problem.force_rate(xi, y[2])),
+        lambda xi, y: problem.attraction_margin(xi, y[2]),
+        lambda xi, y: xi,
+        lambda xi, y: jnp.where(attracted, 1.0, problem.attraction_margin(xi, y[2])),
     ]
     second = [
-        lambda xi, u: problem.entry_switch(xi, u),
-        lambda xi, u: problem.entry_switch(xi, u),
-        lambda xi, u: u,
-        lambda xi, u: u,
-        lambda xi, u: problem.exit_switch(xi, u),
-        lambda xi, u: problem.exit_switch(xi, u),
-        lambda xi, u: jnp.abs(u) - u_min,
-        lambda xi, u: jnp.abs(u) - u_min,
+        lambda xi, y: problem.entry_switch(xi, y[2]),
+        lambda xi, y: y[2],
+        lambda xi, y: problem.exit_switch(xi, y[2]),
+        lambda xi, y: jnp.minimum(jnp.abs(y[2]) - u_min, t_max - y[0]),
     ]
     # diffrax pairs each condition with a Python 0.0 in a `lax.cond`, so the conditions must have
     # JAX's default float dtype: float64 under x64 even when the solve runs in float32.
     default = jnp.result_type(float)
 
-    def make(branches):
+    def make(kinds, branches):
         def condition(s, y):
             xi = problem.overlap(mode, s, y)
-            return jax.lax.switch(k, branches, xi, y[2]).astype(default)
+            return jax.lax.switch(jnp.asarray(kinds)[k], branches, xi, y).astype(default)
 
         return condition
 
-    def budget(s, y):
-        return jnp.where(mode == EXIT, t_max - y[0], 1.0).astype(default)
+    return make(FIRST_KINDS, first), make(SECOND_KINDS, second)
 
-    return make(first), make(second), budget
+
+def _no_second_derivative(primals, tangents):
+    raise NotImplementedError(
+        "second derivatives of collide are not supported: its derivative rule integrates first-order "
+        "sensitivities only"
+    )
+
+
+# The identity, as a primitive whose derivative raises. (A `jax.custom_jvp` would not do: inside
+# `lax.map`, JAX's partial evaluation inlines a custom_jvp function whose inputs are known, and its
+# rule is lost, so a second derivative would silently come out as zero.)
+_first_order_only_p = Primitive("jaxcontact_first_order_only")
+_first_order_only_p.def_impl(lambda x: x)
+_first_order_only_p.def_abstract_eval(lambda x: x)
+mlir.register_lowering(_first_order_only_p, lambda ctx, x: [x])
+batching.primitive_batchers[_first_order_only_p] = lambda args, dims: (
+    _first_order_only_p.bind(*args),
+    dims[0],
+)
+ad.primitive_jvps[_first_order_only_p] = _no_second_derivative
 
 
 def _first_order_only(x):
     """`x`, raising a clear error if it is differentiated (inside the derivative rule, that is a
     second derivative of the solve)."""
-
-    @jax.custom_jvp
-    def guard(x):
-        return x
-
-    @guard.defjvp
-    def _(primals, tangents):
-        raise NotImplementedError(
-            "second derivatives of collide are not supported: its derivative rule integrates "
-            "first-order sensitivities only"
-        )
-
-    return guard(x)
+    return _first_order_only_p.bind(x)
 
 
 def _run(problem: Scaled, options, dtype, names: tuple):
@@ -388,9 +398,9 @@ def _run(problem: Scaled, options, dtype, names: tuple):
 
             def vector_field(s, state, args):
                 y, S = state
-                value, linear = jax.linearize(lambda yy, pp: rebuild(pp).field(mode, s, yy), y, pvec)
-                dS = jax.vmap(linear, in_axes=(1, 0), out_axes=1)(S, eye)
-                return value, dS
+                fn = lambda yy, pp: rebuild(pp).field(mode, s, yy)  # noqa: E731
+                tangent = lambda Sj, ej: jax.jvp(fn, (y, pvec), (Sj, ej))[1]  # noqa: E731
+                return fn(y, pvec), jax.vmap(tangent, in_axes=(1, 0), out_axes=1)(S, eye)
 
             wrap = lambda g: lambda t, y, args, **kw: g(t, y[0])  # noqa: E731
         else:
@@ -434,9 +444,12 @@ def _run(problem: Scaled, options, dtype, names: tuple):
             f_end = problem.field(mode, s_end, y_end)
 
             def slopes(g):
-                value, linear = jax.linearize(g, s_end, y_end, pvec)
-                across = jax.vmap(lambda Sj, ej: linear(jnp.zeros_like(s_end), Sj, ej), in_axes=(1, 0))
-                return across(S_end, eye), linear(jnp.ones_like(s_end), f_end, jnp.zeros_like(pvec))
+                """(∂g/∂y·S + ∂g/∂p, ∂g/∂s + ∂g/∂y·f) at the segment's end."""
+                primals = (s_end, y_end, pvec)
+                linear = lambda *t: jax.jvp(g, primals, t)[1]  # noqa: E731
+                zero = jnp.zeros_like(s_end)
+                across = jax.vmap(lambda Sj, ej: linear(zero, Sj, ej), in_axes=(1, 0))(S_end, eye)
+                return across, linear(jnp.ones_like(s_end), f_end, jnp.zeros_like(pvec))
 
             rates = [slopes(g) for g in _conditions_p(conds)]
             num = sum(jnp.where(m, r[0], 0.0) for m, r in zip(mask, rates, strict=True))
@@ -461,7 +474,7 @@ def _run(problem: Scaled, options, dtype, names: tuple):
         separated = separated_in_time | separated_in_w
         handed_over = go & b & ((k == 4) | (k == 5))
         # A time segment that reached its budget, or an exit that crept, is out of budget.
-        out = (go & ~hit & (mode == TIME)) | (go & ~finite) | (go & (k >= 6) & (b | mask[2])) | stuck
+        out = (go & ~hit & (mode == TIME)) | (go & ~finite) | (go & (k >= 6) & b) | stuck
 
         def record(points, i, flag, value):
             return points.at[i].set(jnp.where(flag, value, points[i]))
@@ -523,7 +536,7 @@ def _run(problem: Scaled, options, dtype, names: tuple):
 
 def _conditions_p(conds):
     """The conditions of `conds(p)` as functions of (s, y, p), for their derivatives in p."""
-    return [lambda s, y, p, i=i: conds(p)[i](s, y) for i in range(3)]
+    return [lambda s, y, p, i=i: conds(p)[i](s, y) for i in range(2)]
 
 
 def _outcome(problem: Scaled, ends: _Ends, points, last, atol) -> ScaledCollision:
@@ -578,15 +591,17 @@ def _solve_jvp(primals, tangents, dtype):
     if not names:
         ends, _, _ = _run(problem, options, dtype, ())
         return _outcome(problem, ends, ends.points, ends.last, atol), None
-    guarded = dataclasses.replace(problem, **{n: _first_order_only(getattr(problem, n)) for n in names})
-    ends, jacs, jac = _run(guarded, options, dtype, names)
+    # The solve is not differentiated again (its inputs are cut from any outer derivative), and an
+    # outer derivative reaches `_first_order_only` through the tangent instead, and raises.
+    ends, jacs, jac = _run(jax.lax.stop_gradient(problem), options, dtype, names)
     p_dot = jnp.stack([jnp.asarray(getattr(t_problem, n), dtype) for n in names])
+    p = jnp.stack([jnp.asarray(getattr(problem, n), dtype) for n in names])
+    p_dot = p_dot * _first_order_only(jnp.ones_like(p) + 0.0 * p)
 
     def outcome(points, last, p):
         rebuilt = dataclasses.replace(problem, **{n: p[i] for i, n in enumerate(names)})
         return _outcome(rebuilt, ends, points, last, atol)
 
-    p = jnp.stack([jnp.asarray(getattr(problem, n), dtype) for n in names])
     out, t_out = jax.jvp(outcome, (ends.points, ends.last, p), (jacs @ p_dot, jac @ p_dot, p_dot))
     t_out = dataclasses.replace(t_out, separated=None, num_steps=None)
     return out, t_out

@@ -179,8 +179,9 @@ def test_derivative_error_falls_as_rtol_tightens():
 def test_second_derivatives_raise_a_clear_error():
     contact = jc.Contact(*CONTACT)
     f = lambda c: jc.collide(jc.Tsuji(c), contact, 1.0).restitution  # noqa: E731
-    with pytest.raises(NotImplementedError, match="second derivatives"):
-        jax.hessian(f)(400.0)
+    for second in (jax.hessian, lambda g: jax.jacfwd(jax.jacfwd(g)), lambda g: jax.grad(jax.grad(g))):
+        with pytest.raises(NotImplementedError, match="second derivatives"):
+            second(f)(400.0)
 
 
 def test_adjoint_is_deprecated():
