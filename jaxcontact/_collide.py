@@ -336,7 +336,7 @@ def _trajectory_one(model, contact, v0, options, n):
     rtol, atol, _ = options.tolerances(v0.dtype)
     ts = t_end * jnp.linspace(0.0, 1.0, n, dtype=v0.dtype)
     sol = diffrax.diffeqsolve(
-        diffrax.ODETerm(lambda t, y, args: jnp.stack([y[1], -problem.force(y[0], y[1])])),
+        diffrax.ODETerm(lambda t, y, args: jnp.stack([y[1], -problem.force_at_overlap(y[0], y[1])])),
         options.solver,
         0.0,
         t_end,
@@ -352,7 +352,7 @@ def _trajectory_one(model, contact, v0, options, n):
         t=time * ts,
         overlap=length * ys[:, 0],
         velocity=v0 * ys[:, 1],
-        force=-force * jax.vmap(problem.force)(ys[:, 0], ys[:, 1]),
+        force=-force * jax.vmap(problem.force_at_overlap)(ys[:, 0], ys[:, 1]),
     )
 
 
