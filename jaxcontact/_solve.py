@@ -356,8 +356,13 @@ def _run(problem: Scaled, options, dtype, names: tuple):
                 return across, linear(jnp.ones_like(s_end), f_end, jnp.zeros_like(pvec))
 
             rates = [slopes(lambda s, y, p, i=i: conds(p)[i](s, y)) for i in range(2)]
-            num = sum(jnp.where(m, r[0], 0.0) for m, r in zip(mask, rates, strict=True))
-            den = sum(jnp.where(m, r[1], 0.0) for m, r in zip(mask, rates, strict=True))
+            # A force peak that falls on maximum overlap is differentiated as maximum overlap
+            # (where the overlap does not move with the event's time; the peak's force does not
+            # either, being a peak).
+            both = (phase == 0) & (y_end[2] <= 0)
+            which = jnp.where(both, jnp.array([False, True]), mask) & hit
+            num = sum(jnp.where(m, r[0], 0.0) for m, r in zip(which, rates, strict=True))
+            den = sum(jnp.where(m, r[1], 0.0) for m, r in zip(which, rates, strict=True))
             # The event time's sensitivity, and the total derivative of the state there.
             ds = jnp.where(hit, -num / jnp.where(hit & (den != 0), den, 1.0), 0.0)
             jac = S_end + jnp.outer(f_end, ds)
@@ -378,7 +383,8 @@ def _run(problem: Scaled, options, dtype, names: tuple):
             jnp.where(go, S_end, S),
             go_next,
             points.at[phase].set(y_rec),
-            jacs.at[phase].set(jnp.where(go, jac, jacs[phase])) if sens else jacs,
+            # (A phase that does not run records the state it was handed, and its derivative.)
+            jacs.at[phase].set(jnp.where(go, jac, jacs[jnp.maximum(phase - 1, 0)])) if sens else jacs,
             fired.at[phase].set(hit),
             steps + jnp.where(go, sol.stats["num_steps"], 0),
             at_max,
@@ -456,7 +462,8 @@ def _solve_jvp(primals, tangents, dtype):
         return _outcome(problem, ends, ends.points, atol), None
     # The solve is not differentiated again (its inputs are cut from any outer derivative), and an
     # outer derivative reaches `_first_order_only` through the tangent instead, and raises.
-    ends, jacs = _run(jax.lax.stop_gradient(problem), options, dtype, names)
+    cut = jax.tree.map(lambda x: jax.lax.stop_gradient(x) if eqx.is_array(x) else x, problem)
+    ends, jacs = _run(cut, options, dtype, names)
     p_dot = jnp.stack([jnp.asarray(getattr(t_problem, n), dtype) for n in names])
     p = jnp.stack([jnp.asarray(getattr(problem, n), dtype) for n in names])
     p_dot = p_dot * _first_order_only(jnp.ones_like(p) + 0.0 * p)
