@@ -40,6 +40,7 @@ bench: $(STAMP_TEST)
 	$(BIN)/python benchmarks/calibration_timing.py
 	$(BIN)/python benchmarks/physical_range_sweep.py
 	$(BIN)/python benchmarks/master_timing.py
+	$(BIN)/python benchmarks/compile_timing.py
 
 format: $(STAMP_TEST)
 	$(BIN)/ruff format .

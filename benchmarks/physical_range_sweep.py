@@ -24,6 +24,9 @@ dimensionless oscillator ξ'' + Λξ' + ξ = 0 returns to ξ = 0 if and only if 
 e = exp(-πΛ/√(4 - Λ²)). (A rebound slower than 100·atol·v0 = 1e-8·v0 counts as not separated, in
 `collide` and in the scipy check alike: see `Collision.separated`.)
 
+Last, the derivatives (issue 14): ∂e/∂(ln C, ln v0) by forward mode at the defaults, finite on every
+row, and on a sample of 300 separated rows within 1e-5 of central differences of tight solves.
+
 Run: `.venv/bin/python benchmarks/physical_range_sweep.py [N]` (default 10^5).
 """
 
@@ -32,6 +35,7 @@ import pathlib
 import sys
 import time
 
+import diffrax
 import jax
 
 jax.config.update("jax_enable_x64", True)
@@ -64,6 +68,64 @@ def _run(rows, max_steps=512):
 
     out = jax.lax.map(one, rows, batch_size=128)
     return jax.tree_util.tree_map(lambda x: x[:, 0], out)
+
+
+TIGHT = dict(rtol=1e-12, atol=1e-14, max_steps=4096, solver=diffrax.Tsit5())
+
+
+def _restitution(r, x, **options):
+    """e at x = (ln C, ln v0) for one row."""
+    model = jc.PowerLaw(r["alpha"], r["beta"], r["gamma"], jnp.exp(x[0]), r["stiffness"])
+    contact = jc.Contact(r["mass"], r["radius"], r["modulus"])
+    return jc.collide(model, contact, jnp.exp(x[1])[None], **options).restitution[0]
+
+
+def _log_inputs(rows):
+    return jnp.stack([jnp.log(rows["damping"]), jnp.log(rows["v0"])], axis=-1)
+
+
+@jax.jit
+def _derivatives(rows):
+    """∂e/∂(ln C, ln v0) of every row at the default options (exact sensitivities, forward mode)."""
+    one = lambda a: jax.jacfwd(lambda x: _restitution(a[0], x))(a[1])  # noqa: E731
+    return jax.lax.map(one, (rows, _log_inputs(rows)), batch_size=128)
+
+
+@jax.jit
+def _central(rows, h=1e-5):
+    """Central differences of tight solves (Tsit5, rtol 1e-12) in (ln C, ln v0), step h."""
+
+    def one(a):
+        r, x = a
+        steps = h * jnp.eye(2)
+        return jax.vmap(
+            lambda d: (_restitution(r, x + d, **TIGHT) - _restitution(r, x - d, **TIGHT)) / (2 * h)
+        )(steps)
+
+    return jax.lax.map(one, (rows, _log_inputs(rows)), batch_size=16)
+
+
+def check_derivatives(rows, out, sample=300, seed=2):
+    """Lines: the derivatives are finite on every row, and on a random sample of separated rows
+    (0.001 < e < 0.999) within 1e-5 of central differences of tight solves."""
+    t = time.perf_counter()
+    jac = np.asarray(jax.block_until_ready(_derivatives({k: jnp.asarray(v) for k, v in rows.items()})))
+    lines = [
+        f"Derivatives ∂e/∂(ln C, ln v0), every row, forward mode at the defaults: "
+        f"{time.perf_counter() - t:.1f} s",
+        f"  non-finite: {int(np.sum(~np.isfinite(jac).all(axis=1)))} of {len(jac)} rows",
+    ]
+    e = np.asarray(out.restitution)
+    candidates = np.flatnonzero(np.asarray(out.separated) & (e > 1e-3) & (e < 0.999))
+    pick = np.random.default_rng(seed).choice(candidates, min(sample, len(candidates)), replace=False)
+    subset = {k: jnp.asarray(v[pick]) for k, v in rows.items()}
+    fd = np.asarray(_central(subset))
+    err = np.abs(jac[pick] - fd).max(axis=1)
+    lines.append(
+        f"  against central differences of tight solves, {len(pick)} sampled separated rows: "
+        f"max |error| {err.max():.2e}, median {np.median(err):.2e}, above 1e-5: {int(np.sum(err > 1e-5))}"
+    )
+    return lines
 
 
 def check(rows, kinds, out):
@@ -171,6 +233,8 @@ def main():
     lines = verify_non_separations(rows, kinds, out)
     log.say(f"Are the non-separations real? (scipy reference, {time.perf_counter() - t:.0f} s)")
     for line in lines:
+        log.say(line)
+    for line in check_derivatives(rows, out):
         log.say(line)
     log.append()
 

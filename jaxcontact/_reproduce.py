@@ -337,6 +337,11 @@ def reproduce(out, *, points: int = 120, progress: Callable[[str], None] | None 
             [v for _, v, _ in datasets],
             [e for _, _, e in datasets],
             method="lm",
+            # Tight (the tolerances are traced, so this costs steps, not a compilation): Tsuji's
+            # fitted damping then matches its closed form to 1e-8.
+            tol=1e-10,
+            rtol=1e-11,
+            atol=1e-13,
         )
         fits[name] = cal
         for i, key in enumerate(list(pp) + [("fig2", e) for e in _FIG2_LEVELS]):

@@ -36,7 +36,7 @@ def test_standard_errors_are_honest_coverage(table3):
     # A few noisy fits may crawl (Levenberg-Marquardt taking tiny steps) and exhaust the budget;
     # they must say so, and stay near their optimum.
     converged = np.asarray(cal.converged)
-    assert converged.mean() >= 0.98, sorted(set(cal.reason))
+    assert converged.sum() >= 199, sorted(set(cal.reason))
     assert np.all(np.asarray(cal.status)[~converged] == 1)
     truth = np.array([np.log(true.mu), true.n])
     z = (np.asarray(cal.params) - truth) / np.asarray(cal.standard_errors)

@@ -54,7 +54,8 @@ def test_hertz(wall_contact, materials):
 def test_tsuji_restitution_is_velocity_independent(wall_contact, e):
     model = jc.Tsuji.from_restitution(e, wall_contact)
     out = jc.collide(model, wall_contact, WIDE, **TIGHT)
-    np.testing.assert_allclose(out.restitution, e, rtol=1e-8)
+    # The closed-form inverse is exact (a contact that ends at δ = 0).
+    np.testing.assert_allclose(out.restitution, e, rtol=1e-10)
     np.testing.assert_allclose(out.restitution, out.restitution[0], rtol=1e-10)
 
 

@@ -151,9 +151,14 @@ def test_hertz_derivatives_follow_its_exact_scaling():
     np.testing.assert_allclose(values[:, 3], dmax, rtol=1e-7)
     np.testing.assert_allclose(values[:, 1], hertz_contact_time_factor() * dmax / v0, rtol=1e-7)
     for jac in (forward, reverse):
-        log = jac * x[:, None, :] / values[:, :, None]
-        np.testing.assert_allclose(log[:, 3], np.tile([0.4, -0.2, -0.4, 0.8], (3, 1)), atol=1e-6)
-        np.testing.assert_allclose(log[:, 1], np.tile([0.4, -0.2, -0.4, -0.2], (3, 1)), atol=1e-6)
+        log = jac * x[:, None, :]
+        np.testing.assert_allclose(
+            log[:, 3] / dmax[:, None], np.tile([0.4, -0.2, -0.4, 0.8], (3, 1)), atol=1e-6
+        )
+        contact_time = values[:, 1, None]
+        np.testing.assert_allclose(
+            log[:, 1] / contact_time, np.tile([0.4, -0.2, -0.4, -0.2], (3, 1)), atol=1e-6
+        )
         np.testing.assert_allclose(jac[:, 0], 0.0, atol=1e-6)  # e = 1 at every v0
 
 

@@ -164,8 +164,11 @@ def test_stand_ins_are_least_squares_optima(reproduction):
     for e, value in reproduction.values["fig2"]["TS closed form"].items():
         alpha_d = math.sqrt(5) * -math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
         assert value == pytest.approx(alpha_d * math.sqrt(mass * stiffness), rel=1e-12)
-        # To the solve's accuracy: e is within 2e-6 for Tsuji, and de/dln C is about -0.1.
-        assert reproduction.values["fig2"][f"TS e={e}"]["damping"] == pytest.approx(value, rel=1e-4)
+        # The fit, by exact derivatives of a tight solve, lands on the closed form.
+        assert reproduction.values["fig2"][f"TS e={e}"]["damping"] == pytest.approx(value, rel=1e-8)
+    # Every KK and TS stand-in fit converges by the strict test (no allowance for derivative error).
+    for name in ("KK", "TS"):
+        assert all(bool(c) for c in stand[name]["converged"]), (name, stand[name]["converged"])
 
 
 def test_fig2_attractive_fraction_against_scipy(reproduction):
