@@ -28,10 +28,10 @@ V = [0.3, 1.7, 4.6]  # m/s
 # name: (the model from its parameters, the parameters in SI units)
 CASES = {
     "Tsuji": (lambda p: jc.Tsuji(p[0]), [400.0]),
-    "KuwabaraKono": (lambda p: jc.KuwabaraKono(p[0]), [1.5e-3]),
-    "LeeHerrmann": (lambda p: jc.LeeHerrmann(p[0]), [0.5]),
+    "KuwabaraKono": (lambda p: jc.KuwabaraKono(p[0]), [1.0e4]),
+    "LeeHerrmann": (lambda p: jc.LeeHerrmann(p[0]), [10.0]),
     "LinearSpringDashpot": (lambda p: jc.LinearSpringDashpot(p[0], p[1]), [2.0e6, 8.0]),
-    "NonNewtonian n=0.55": (lambda p: jc.NonNewtonianDashpot(p[0], p[1]), [30.0, 0.55]),
+    "NonNewtonian n=0.55": (lambda p: jc.NonNewtonianDashpot(p[0], p[1]), [3.0e5, 0.55]),
     "NonNewtonian n=1.4": (lambda p: jc.NonNewtonianDashpot(p[0], p[1]), [1.6e5, 1.4]),
     "Hertz": (lambda p: jc.Hertz(), []),
 }
