@@ -232,6 +232,7 @@ class _Ends(eqx.Module):
     at_max: Bool[Array, ""]
     attracted: Bool[Array, ""]
     steps: Int[Array, ""]
+    exhausted: Bool[Array, ""]  # a phase ran out of its step budget
 
 
 def _conditions(problem, phase):
@@ -283,58 +284,79 @@ batching.primitive_batchers[_first_order_only_p] = lambda args, dims: (_first_or
 ad.primitive_jvps[_first_order_only_p] = _no_second_derivative
 
 
+class _Sensitivities(eqx.Module):
+    """The forward sensitivities S = ∂(t, w, u)/∂p of a solve, p the parameters `names` of
+    `problem` (stacked in `p`)."""
+
+    problem: Scaled
+    names: tuple = eqx.field(static=True)
+    p: Array
+
+    def rebuild(self, p) -> Scaled:
+        return dataclasses.replace(self.problem, **{n: p[i] for i, n in enumerate(self.names)})
+
+    def vector_field(self, s, state, args):
+        """d(y, S)/ds: the field, and S' = f_y·S + f_p, one column per parameter."""
+        y, S = state
+        fn = lambda yy, pp: self.rebuild(pp).field(s, yy)  # noqa: E731
+        tangent = lambda Sj, ej: jax.jvp(fn, (y, self.p), (Sj, ej))[1]  # noqa: E731
+        return fn(y, self.p), jax.vmap(tangent, in_axes=(1, 0), out_axes=1)(S, jnp.eye(len(self.names)))
+
+    def at_event(self, conditions, which, s, y, S):
+        """The total derivative of the state at an event, S + f·ds*/dp, with the event time's
+        sensitivity ds*/dp = -(g_y·S + g_p)/(g_s + g_y·f) of the condition g that `which` marks
+        (none marked: no event, ds*/dp = 0)."""
+        f = self.problem.field(s, y)
+        zero = jnp.zeros_like(s)
+        num, den = 0.0, 0.0
+        for i, marked in enumerate(which):
+            g = lambda s, y, p, i=i: conditions(self.rebuild(p))[i](s, y)  # noqa: E731
+            linear = lambda *t, g=g: jax.jvp(g, (s, y, self.p), t)[1]  # noqa: E731
+            across = jax.vmap(lambda Sj, ej, linear=linear: linear(zero, Sj, ej), in_axes=(1, 0))(
+                S, jnp.eye(len(self.names))
+            )
+            num = num + jnp.where(marked, across, 0.0)
+            den = den + jnp.where(marked, linear(jnp.ones_like(s), f, jnp.zeros_like(self.p)), 0.0)
+        hit = jnp.any(which)
+        ds = jnp.where(hit, -num / jnp.where(hit & (den != 0), den, 1.0), 0.0)
+        return S + jnp.outer(f, ds)
+
+
 def _run(problem: Scaled, options, dtype, names: tuple):
     """The four phases. With `names` (parameters of `problem`), the sensitivities with respect to
     them too. Returns (`_Ends`, the Jacobian of its points, (4, 3, k))."""
-    sens = len(names) > 0
     rtol, atol, root_tol = options.tolerances(dtype)
     newton = SafeNewton(rtol=root_tol, atol=root_tol)
     s_max = jnp.asarray(options.max_scaled_time, dtype)  # s ≥ t: a budget of at most that time
-    pvec = jnp.stack([jnp.asarray(getattr(problem, n), dtype) for n in names]) if sens else None
     k = len(names)
-    eye = jnp.eye(k, dtype=dtype)
-
-    def rebuild(p):
-        return dataclasses.replace(problem, **{n: p[i] for i, n in enumerate(names)}) if sens else problem
+    p = jnp.stack([jnp.asarray(getattr(problem, n), dtype) for n in names]) if k else jnp.zeros(0, dtype)
+    sens = _Sensitivities(problem, names, p)
 
     def phase_solve(phase, carry):
-        s, y, S, go, points, jacs, fired, steps, at_max, attracted = carry
-        conds = lambda p: _conditions(rebuild(p), phase)  # noqa: E731
-        s1 = jnp.where(go, s_max, s)
-        if sens:
-
-            def vector_field(s, state, args):
-                y, S = state
-                fn = lambda yy, pp: rebuild(pp).field(s, yy)  # noqa: E731
-                tangent = lambda Sj, ej: jax.jvp(fn, (y, pvec), (Sj, ej))[1]  # noqa: E731
-                return fn(y, pvec), jax.vmap(tangent, in_axes=(1, 0), out_axes=1)(S, eye)
-
-            y0 = (y, S)
+        s, y, S, go, points, jacs, fired, steps, at_max, attracted, exhausted = carry
+        conditions = lambda problem: _conditions(problem, phase)  # noqa: E731
+        if k:
+            field, y0 = sens.vector_field, (y, S)
             wrap = lambda g: lambda t, y, args, **kw: g(t, y[0])  # noqa: E731
         else:
-
-            def vector_field(s, y, args):
-                return problem.field(s, y)
-
-            y0 = y
+            field, y0 = (lambda s, y, args: problem.field(s, y)), y
             wrap = lambda g: lambda t, y, args, **kw: g(t, y)  # noqa: E731
-
         sol = diffrax.diffeqsolve(
-            diffrax.ODETerm(vector_field),
+            diffrax.ODETerm(field),
             options.solver,
             s,
-            s1,
+            jnp.where(go, s_max, s),
             None,
             y0,
             saveat=diffrax.SaveAt(t1=True),
             stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol),
-            event=diffrax.Event(tuple(wrap(g) for g in conds(pvec)), newton, direction=False),
+            event=diffrax.Event(tuple(wrap(g) for g in conditions(problem)), newton, direction=False),
             max_steps=options.max_steps,
             throw=False,
         )
         s_end = sol.ts[-1]
         state = jax.tree.map(lambda a: a[-1], sol.ys)
-        y_end = state[0] if sens else state
+        y_end = state[0] if k else state
         # A phase that ends non-finite (a stiff, over-damped solve whose last, rejected step
         # overflowed) reports its start, with no event: the collision is then flagged as not
         # separated, with finite fields.
@@ -343,34 +365,22 @@ def _run(problem: Scaled, options, dtype, names: tuple):
         hit = jnp.any(mask)
         s_end = jnp.where(finite, s_end, s)
         y_end = jnp.where(finite, y_end, y)
-        if sens:
+        # (The force peak and maximum overlap can fall in one step, where the peak, listed first,
+        # takes the event: the rate at the end says if it was both.)
+        both = (phase == 0) & (y_end[2] <= 0)
+        if k:
             S_end = jnp.where(finite, state[1], S)
-            f_end = problem.field(s_end, y_end)
-
-            def slopes(g):
-                """(∂g/∂y·S + ∂g/∂p, ∂g/∂s + ∂g/∂y·f) at the phase's end."""
-                primals = (s_end, y_end, pvec)
-                linear = lambda *t: jax.jvp(g, primals, t)[1]  # noqa: E731
-                zero = jnp.zeros_like(s_end)
-                across = jax.vmap(lambda Sj, ej: linear(zero, Sj, ej), in_axes=(1, 0))(S_end, eye)
-                return across, linear(jnp.ones_like(s_end), f_end, jnp.zeros_like(pvec))
-
-            rates = [slopes(lambda s, y, p, i=i: conds(p)[i](s, y)) for i in range(2)]
             # A force peak that falls on maximum overlap is differentiated as maximum overlap
             # (where the overlap does not move with the event's time; the peak's force does not
             # either, being a peak).
-            both = (phase == 0) & (y_end[2] <= 0)
             which = jnp.where(both, jnp.array([False, True]), mask) & hit
-            num = sum(jnp.where(m, r[0], 0.0) for m, r in zip(which, rates, strict=True))
-            den = sum(jnp.where(m, r[1], 0.0) for m, r in zip(which, rates, strict=True))
-            # The event time's sensitivity, and the total derivative of the state there.
-            ds = jnp.where(hit, -num / jnp.where(hit & (den != 0), den, 1.0), 0.0)
-            jac = S_end + jnp.outer(f_end, ds)
+            jac = sens.at_event(conditions, which, s_end, y_end, S_end)
+            # (A phase that does not run records the state it was handed, and its derivative.)
+            jacs = jacs.at[phase].set(jnp.where(go, jac, jacs[jnp.maximum(phase - 1, 0)]))
         else:
-            S_end, jac = S, jacs[0]
-        # Whether the next phase runs. (The force peak and maximum overlap can fall in one step,
-        # where the peak, listed first, takes the event: the rate at the end says if it was both.)
-        skip_next = jnp.where(phase == 0, mask[1] | (y_end[2] <= 0), False)
+            S_end = S
+        # Whether the next phase runs.
+        skip_next = (phase == 0) & (mask[1] | both)
         attracted = jnp.where(phase == 2, mask[0], attracted)
         go_next = jnp.select(
             [phase == 0, phase == 1, phase == 2], [hit & ~skip_next, hit | at_max, mask[0]], False
@@ -383,12 +393,12 @@ def _run(problem: Scaled, options, dtype, names: tuple):
             jnp.where(go, S_end, S),
             go_next,
             points.at[phase].set(y_rec),
-            # (A phase that does not run records the state it was handed, and its derivative.)
-            jacs.at[phase].set(jnp.where(go, jac, jacs[jnp.maximum(phase - 1, 0)])) if sens else jacs,
+            jacs,
             fired.at[phase].set(hit),
             steps + jnp.where(go, sol.stats["num_steps"], 0),
             at_max,
             attracted,
+            exhausted | (go & (sol.result == diffrax.RESULTS.max_steps_reached)),
         )
 
     start = jnp.array([0.0, 0.0, 1.0], dtype)
@@ -403,10 +413,12 @@ def _run(problem: Scaled, options, dtype, names: tuple):
         jnp.zeros((), jnp.int32),
         jnp.array(False),
         jnp.array(False),
+        jnp.array(False),
     )
     out = jax.lax.fori_loop(0, 4, phase_solve, init)
-    _, _, _, _, points, jacs, fired, steps, at_max, attracted = out
-    return _Ends(points=points, fired=fired, at_max=at_max, attracted=attracted, steps=steps), jacs
+    _, _, _, _, points, jacs, fired, steps, at_max, attracted, exhausted = out
+    ends = _Ends(points, fired, at_max, attracted, steps, exhausted)
+    return ends, jacs
 
 
 def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
@@ -473,7 +485,11 @@ def _solve_jvp(primals, tangents, dtype):
         return _outcome(rebuilt, ends, points, atol)
 
     out, t_out = jax.jvp(outcome, (ends.points, p), (jacs @ p_dot, p_dot))
+    # Where the solve with sensitivities ran out of steps, it cannot tell a collision that does not
+    # separate from one whose sensitivities it could not follow (with |v|^n, n ≲ 0.15, the turn at
+    # maximum compression is nearly singular for them): the derivatives are then NaN, not 0.
     t_out = dataclasses.replace(t_out, separated=None, num_steps=None)
+    t_out = jax.tree.map(lambda t: jnp.where(ends.exhausted, jnp.nan, t), t_out)
     return out, t_out
 
 
