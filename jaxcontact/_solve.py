@@ -485,11 +485,7 @@ def _solve_jvp(primals, tangents, dtype):
         return _outcome(rebuilt, ends, points, atol)
 
     out, t_out = jax.jvp(outcome, (ends.points, p), (jacs @ p_dot, p_dot))
-    # Where the solve with sensitivities ran out of steps, it cannot tell a collision that does not
-    # separate from one whose sensitivities it could not follow (with |v|^n, n ≲ 0.15, the turn at
-    # maximum compression is nearly singular for them): the derivatives are then NaN, not 0.
     t_out = dataclasses.replace(t_out, separated=None, num_steps=None)
-    t_out = jax.tree.map(lambda t: jnp.where(ends.exhausted, jnp.nan, t), t_out)
     return out, t_out
 
 
