@@ -232,7 +232,6 @@ class _Ends(eqx.Module):
     at_max: Bool[Array, ""]
     attracted: Bool[Array, ""]
     steps: Int[Array, ""]
-    exhausted: Bool[Array, ""]  # a phase ran out of its step budget
 
 
 def _conditions(problem, phase):
@@ -333,7 +332,7 @@ def _run(problem: Scaled, options, dtype, names: tuple):
     sens = _Sensitivities(problem, names, p)
 
     def phase_solve(phase, carry):
-        s, y, S, go, points, jacs, fired, steps, at_max, attracted, exhausted = carry
+        s, y, S, go, points, jacs, fired, steps, at_max, attracted = carry
         conditions = lambda problem: _conditions(problem, phase)  # noqa: E731
         if k:
             field, y0 = sens.vector_field, (y, S)
@@ -398,7 +397,6 @@ def _run(problem: Scaled, options, dtype, names: tuple):
             steps + jnp.where(go, sol.stats["num_steps"], 0),
             at_max,
             attracted,
-            exhausted | (go & (sol.result == diffrax.RESULTS.max_steps_reached)),
         )
 
     start = jnp.array([0.0, 0.0, 1.0], dtype)
@@ -413,11 +411,10 @@ def _run(problem: Scaled, options, dtype, names: tuple):
         jnp.zeros((), jnp.int32),
         jnp.array(False),
         jnp.array(False),
-        jnp.array(False),
     )
     out = jax.lax.fori_loop(0, 4, phase_solve, init)
-    _, _, _, _, points, jacs, fired, steps, at_max, attracted, exhausted = out
-    ends = _Ends(points, fired, at_max, attracted, steps, exhausted)
+    _, _, _, _, points, jacs, fired, steps, at_max, attracted = out
+    ends = _Ends(points, fired, at_max, attracted, steps)
     return ends, jacs
 
 
