@@ -1,45 +1,56 @@
 """jaxcontact: normal impacts of spheres with DEM contact force models, in JAX.
 
-Importing jaxcontact changes no global JAX setting; enable float64 yourself with
-`jax.config.update("jax_enable_x64", True)` (the tested default).
+**Float64 policy.** Importing jaxcontact changes no global JAX setting. Computations run in the
+dtype of their inputs; enable float64 yourself with `jax.config.update("jax_enable_x64", True)`
+(the tested default). Functions whose results are only meaningful in float64 (`reproduce`, and
+`build_tables` behind `jaxcontact tables`) raise `RuntimeError` without it and change nothing
+themselves; the `jaxcontact` command line, which owns its process, enables it at start.
+
+The layers, each importing only from those above it in this list: `_util` (validation, files,
+padding, powers, lookups) → `_physics` (materials, contacts, force models, the paper's tables) →
+`_scaling` → `_solve` (options, the dimensionless problem, phases, results, batching) → `_master`
+(master curves) → `_collide` (the `collide`/`trajectory` entry points) → `_inference`
+(calibration, comparison, identifiability) → `_apps` (figures, reproduction, report) → `_cli`.
 """
 
-from ._calibrate import (
+from ._apps.reproduce import (
+    Check as Check,
+    reproduce as reproduce,
+    Reproduction as Reproduction,
+    reproduction_assumptions as reproduction_assumptions,
+)
+from ._collide import collide as collide, trajectory as trajectory
+from ._inference.calibrate import (
     calibrate as calibrate,
     calibrate_batch as calibrate_batch,
-    Calibration as Calibration,
-    compare_models as compare_models,
-    ModelComparison as ModelComparison,
     starting_model as starting_model,
 )
-from ._collide import (
-    batch_mesh as batch_mesh,
-    collide as collide,
-    Collision as Collision,
-    elastic_max_overlap as elastic_max_overlap,
-    Trajectory as Trajectory,
-    trajectory as trajectory,
-)
-from ._contact import Contact as Contact
-from ._identifiability import Identifiability as Identifiability, identifiability as identifiability
-from ._master import (
+from ._inference.calibration import Calibration as Calibration
+from ._inference.compare import compare_models as compare_models, ModelComparison as ModelComparison
+from ._inference.identifiability import Identifiability as Identifiability, identifiability as identifiability
+from ._master.build import build_tables as build_tables
+from ._master.inverse import (
     damping_for_restitution as damping_for_restitution,
     fit_master as fit_master,
-    load_tables as load_tables,
     MasterFit as MasterFit,
-    MasterTable as MasterTable,
 )
-from ._materials import (
+from ._master.tables import (
+    load_tables as load_tables,
+    MasterTable as MasterTable,
+    MasterValues as MasterValues,
+    table_metadata as table_metadata,
+    TableSpec as TableSpec,
+)
+from ._physics.contact import Contact as Contact
+from ._physics.materials import (
     assumed_materials as assumed_materials,
     Material as Material,
     material as material,
     materials as materials,
-    particle_particle_parameters as particle_particle_parameters,
-    particle_wall_parameters as particle_wall_parameters,
-    TableParameters as TableParameters,
 )
-from ._models import (
+from ._physics.models import (
     AbstractForceModel as AbstractForceModel,
+    AbstractHertzDashpot as AbstractHertzDashpot,
     Hertz as Hertz,
     KuwabaraKono as KuwabaraKono,
     LeeHerrmann as LeeHerrmann,
@@ -48,23 +59,23 @@ from ._models import (
     PowerLaw as PowerLaw,
     Tsuji as Tsuji,
 )
-from ._reproduce import (
-    Check as Check,
-    reproduce as reproduce,
-    Reproduction as Reproduction,
-    reproduction_assumptions as reproduction_assumptions,
+from ._physics.paper import (
+    particle_particle_parameters as particle_particle_parameters,
+    particle_wall_parameters as particle_wall_parameters,
+    TableParameters as TableParameters,
 )
-from ._restitution_data import (
+from ._scaling import elastic_max_overlap as elastic_max_overlap, scale as scale, Scale as Scale
+from ._solve.batching import batch_mesh as batch_mesh
+from ._solve.options import SolverOptions as SolverOptions
+from ._solve.phases import solve_scaled as solve_scaled
+from ._solve.problem import Scaled as Scaled, ScaledCollision as ScaledCollision
+from ._solve.results import Collision as Collision, Trajectory as Trajectory
+from ._solve.root import SafeNewton as SafeNewton
+from ._util.lookup import Lookup as Lookup
+from ._util.restitution_data import (
     load_restitution as load_restitution,
     RestitutionData as RestitutionData,
     write_restitution as write_restitution,
-)
-from ._root import SafeNewton as SafeNewton
-from ._solve import (
-    Scaled as Scaled,
-    ScaledCollision as ScaledCollision,
-    solve_scaled as solve_scaled,
-    SolverOptions as SolverOptions,
 )
 
 __version__ = "0.1.0"

@@ -47,11 +47,11 @@ def test_round_trip_with_write_restitution(tmp_path):
         ("v0,restitution\n1,abc\n", ":2: restitution is not a number: 'abc'"),
         ("v0,restitution\nnan,0.9\n", ":2: v0 must be finite"),
         ("v0,restitution\n1,inf\n", ":2: restitution must be finite"),
-        ("v0,restitution\n0,0.9\n", ":2: v0 must be > 0"),
-        ("v0,restitution\n-1,0.9\n", ":2: v0 must be > 0"),
+        ("v0,restitution\n0,0.9\n", ":2: v0 must be finite and > 0"),
+        ("v0,restitution\n-1,0.9\n", ":2: v0 must be finite and > 0"),
         ("v0,restitution\n1,1.01\n", ":2: restitution must be in [0, 1]"),
         ("v0,restitution\n1,-0.1\n", ":2: restitution must be in [0, 1]"),
-        ("# c\nv0,restitution,sigma\n1,0.9,0\n", ":3: sigma must be > 0"),
+        ("# c\nv0,restitution,sigma\n1,0.9,0\n", ":3: sigma must be finite and > 0"),
     ],
 )
 def test_malformed_files_name_the_line(tmp_path, text, message):

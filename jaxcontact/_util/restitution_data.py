@@ -7,6 +7,8 @@ import pathlib
 
 import numpy as np
 
+from .validation import first_invalid
+
 
 @dataclasses.dataclass(frozen=True)
 class RestitutionData:
@@ -98,13 +100,11 @@ def _parse_row(path, lineno, header, fields):
         if not math.isfinite(x):
             raise ValueError(f"{path}:{lineno}: {name} must be finite, got {text!r}")
         values.append(x)
-    v0, e = values[0], values[1]
-    if v0 <= 0:
-        raise ValueError(f"{path}:{lineno}: v0 must be > 0 m/s, got {v0!r}")
-    if not 0 <= e <= 1:
-        raise ValueError(f"{path}:{lineno}: restitution must be in [0, 1], got {e!r}")
-    if len(values) == 3 and values[2] <= 0:
-        raise ValueError(f"{path}:{lineno}: sigma must be > 0, got {values[2]!r}")
+    bad = first_invalid(*[[x] for x in values])
+    if bad is not None:
+        name, _, what = bad
+        value = values[header.index(name)]
+        raise ValueError(f"{path}:{lineno}: {name} must be {what}, got {value!r}")
     return values
 
 

@@ -1,15 +1,16 @@
-"""Figures: matplotlib plots of jaxcontact results (written to files, no display needed)."""
+"""Figures: matplotlib plots of jaxcontact results, written to files.
+
+They use matplotlib's object-oriented API (`matplotlib.figure.Figure`, no `pyplot` state and no
+`matplotlib.use`), so that making them never changes the backend of a notebook or another program.
+"""
 
 import pathlib
 import textwrap
 
-import matplotlib
+from matplotlib.figure import Figure
 import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from ._files import write_atomic  # noqa: E402
+from .._util.files import write_atomic
 
 METALS = ("SS", "LCS", "BR", "CS", "Ti", "Al")
 
@@ -33,7 +34,8 @@ def restitution_curves(
     path = pathlib.Path(path)
     metals = {k: v for k, v in curves.items() if k in METALS}
     others = {k: v for k, v in curves.items() if k not in METALS}
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=False)
+    fig = Figure(figsize=(11, 4.5))
+    axes = fig.subplots(1, 2, sharey=False)
     for ax, group, label in [
         (axes[0], metals, "metallic spheres"),
         (axes[1], others, "non-metallic spheres"),
@@ -56,13 +58,10 @@ def restitution_curves(
 
 
 def _save(fig, path: pathlib.Path, svg: bool = False) -> None:
-    """Save `fig` as `path` (and an SVG beside it), each written atomically, then close it."""
-    try:
-        for target in [path] + ([path.with_suffix(".svg")] if svg else []):
-            fmt = target.suffix[1:]
-            write_atomic(target, lambda f, fmt=fmt: fig.savefig(f, format=fmt, dpi=120), binary=True)
-    finally:
-        plt.close(fig)
+    """Save `fig` as `path` (and an SVG beside it), each written atomically."""
+    for target in [path] + ([path.with_suffix(".svg")] if svg else []):
+        fmt = target.suffix[1:]
+        write_atomic(target, lambda f, fmt=fmt: fig.savefig(f, format=fmt, dpi=120), binary=True)
 
 
 def calibration_plot(calibration, path, *, title: str, note: str = "") -> pathlib.Path:
@@ -88,9 +87,8 @@ def calibration_plot(calibration, path, *, title: str, note: str = "") -> pathli
     span = v0.max() - v0.min()
     grid = np.linspace(max(v0.min() - 0.1 * span, 0.05 * v0.min()), v0.max() + 0.1 * span, 120)
     curve = np.asarray(calibration.predict(grid))
-    fig, (top, bottom) = plt.subplots(
-        2, 1, figsize=(7, 6), sharex=True, gridspec_kw=dict(height_ratios=(3, 1.2))
-    )
+    fig = Figure(figsize=(7, 6))
+    top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw=dict(height_ratios=(3, 1.2)))
     top.errorbar(v0, e, yerr=errors, fmt="o", ms=4, capsize=2, color="k", label="data")
     label = ", ".join(f"{k} = {v:.4g} ± {s:.2g}" for k, (v, s) in calibration.parameters().items())
     top.plot(grid, curve, color="C0", label=f"{type(calibration.model).__name__}: {label}")
@@ -134,7 +132,8 @@ def panels(path, specs: list[dict], *, title: str, note: str = "", ncols: int | 
     ncols = ncols or len(specs)
     nrows = -(-len(specs) // ncols)
     width = max(4.8 * ncols, 7.5)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(width, 3.9 * nrows + 0.6), squeeze=False)
+    fig = Figure(figsize=(width, 3.9 * nrows + 0.6))
+    axes = fig.subplots(nrows, ncols, squeeze=False)
     for ax in axes.flat[len(specs) :]:
         ax.set_visible(False)
     for ax, spec in zip(axes.flat, specs, strict=False):
@@ -198,7 +197,8 @@ def identifiability_map(
     """
     path = pathlib.Path(path)
     ncols = 3 if ellipses else 2
-    fig, axes = plt.subplots(1, ncols, figsize=(5.2 * ncols, 4.4))
+    fig = Figure(figsize=(5.2 * ncols, 4.4))
+    axes = fig.subplots(1, ncols)
     for ax, z, label in [
         (axes[0], np.log10(standard_error_n), "log10 standard error of n"),
         (axes[1], np.log10(condition), "log10 condition number of JᵀJ"),

@@ -7,38 +7,15 @@ apart (repulsive), F > 0 pulls them together (attractive). The dashpot opposes t
 
 import abc
 import math
+from typing import ClassVar
 
 import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, ArrayLike
 
-from ._contact import Contact
-from ._validation import check_positive, check_range, is_concrete
-
-
-def power(x, p):
-    """`x**p` for `x ≥ 0`, with `0**0 = 1`, exact fast paths for the exponents the models use, and
-    derivatives that stay finite at `x = 0` (the double-`where` trick)."""
-    static = isinstance(p, (int, float))
-    if static and p == 0:
-        return jnp.ones_like(x)
-    if static and p == 1:
-        return x
-    positive = x > 0
-    safe = jnp.where(positive, x, 1.0)
-    if static:
-        fast = {0.25: lambda s: jnp.sqrt(jnp.sqrt(s)), 0.5: jnp.sqrt, 1.5: lambda s: s * jnp.sqrt(s)}
-        value = fast.get(p, lambda s: s**p)(safe)
-        return jnp.where(positive, value, 0.0)
-    value = jnp.exp(p * jnp.log(safe))
-    return jnp.where(positive, value, jnp.where(p == 0, 1.0, 0.0))
-
-
-def signed_power(v, p):
-    """`sign(v)·|v|**p`, differentiable at `v = 0` for any `p > 0`."""
-    if isinstance(p, (int, float)) and p == 1:
-        return v
-    return jnp.sign(v) * power(jnp.abs(v), p)
+from .._util.powers import power, signed_power
+from .._util.validation import check_positive, check_range, is_concrete
+from .contact import Contact
 
 
 class AbstractForceModel(eqx.Module):
@@ -46,7 +23,21 @@ class AbstractForceModel(eqx.Module):
 
     Subclasses say what α, β, γ, K and C are. The elastic term is clamped at δ = 0 (no tension in
     the spring); with β = 0 the dashpot term does not vanish at δ = 0.
+
+    Each class also says what [`calibrate`][jaxcontact.calibrate] fits (`free_parameters`), how
+    to rebuild itself with a new damping ([`with_damping`][jaxcontact.AbstractForceModel.with_damping],
+    [`from_damping`][jaxcontact.AbstractForceModel.from_damping]), its
+    [`PowerLaw`][jaxcontact.PowerLaw] form, and which master table serves it
+    ([`master_key`][jaxcontact.AbstractForceModel.master_key]).
     """
+
+    free_parameters: ClassVar[tuple[str, ...]] = ()
+    """The parameters [`calibrate`][jaxcontact.calibrate] fits, in order: `"log_damping"` (the
+    natural log of the damping parameter in SI units), `"log_mu"`, `"n"` or `"gamma"`."""
+    damping_unit: ClassVar[float] = 1.0
+    """C per unit of the class's damping parameter: 4π for the non-Newtonian dashpot's μ, else 1."""
+    gamma_max: ClassVar[float] = math.inf
+    """The largest valid velocity exponent γ, where γ is a free parameter."""
 
     @abc.abstractmethod
     def exponents(self) -> tuple:
@@ -68,10 +59,43 @@ class AbstractForceModel(eqx.Module):
         dashpot = self.damping_coefficient(contact) * power(clamped, beta) * signed_power(velocity, gamma)
         return -(elastic + dashpot)
 
+    def as_power_law(self, contact: Contact) -> "PowerLaw":
+        """This model as the general family, `PowerLaw(α, β, γ, C, K)` (C and K in SI units for
+        `contact`): the same force at every δ and v."""
+        alpha, beta, gamma = self.exponents()
+        return PowerLaw(alpha, beta, gamma, self.damping_coefficient(contact), self.stiffness(contact))
+
+    def with_damping(self, damping, gamma=None) -> "AbstractForceModel":
+        """This model with damping coefficient C = `damping` (N m^-β (m/s)^-γ) and, where γ is a free
+        parameter of the class, velocity exponent `gamma` (default: unchanged)."""
+        raise ValueError(
+            f"{type(self).__name__} has no damping parameters to calibrate; pass a NonNewtonianDashpot, "
+            "KuwabaraKono, Tsuji, LeeHerrmann, LinearSpringDashpot or PowerLaw"
+        )
+
+    @classmethod
+    def from_damping(cls, damping, gamma=None, stiffness=None) -> "AbstractForceModel":
+        """The model of this class with damping coefficient C = `damping` (N m^-β (m/s)^-γ), the
+        velocity exponent `gamma` where the class has it free (the non-Newtonian dashpot's n), and
+        the spring `stiffness` where the class has one of its own (N m^-α)."""
+        raise ValueError(f"{cls.__name__} cannot be built from a damping coefficient alone")
+
+    def master_key(self) -> tuple[float, float, float | None]:
+        """(α, β, γ) as Python floats, γ `None` if it is traced: the exponents by which the master
+        tables ([`load_tables`][jaxcontact.load_tables]) are found. A table with γ as an axis serves
+        every γ in its range; one with a fixed γ serves that γ only. `ValueError` if α or β is
+        traced."""
+        alpha, beta, gamma = self.exponents()
+        if not is_concrete((alpha, beta)):
+            raise ValueError("method='master' needs the model's α and β as concrete values, not traced")
+        return float(alpha), float(beta), float(gamma) if is_concrete(gamma) else None
+
 
 class PowerLaw(AbstractForceModel):
     """The general family of eq. 3, F = -K δ^α - C δ^β sign(v)|v|^γ, of which all the other models
     are cases. All five numbers are PyTree leaves (so they can be traced and differentiated)."""
+
+    free_parameters: ClassVar[tuple[str, ...]] = ("log_damping", "gamma")
 
     alpha: ArrayLike
     beta: ArrayLike
@@ -110,11 +134,19 @@ class PowerLaw(AbstractForceModel):
     def damping_coefficient(self, contact):
         return jnp.asarray(self.damping)
 
+    def with_damping(self, damping, gamma=None):
+        gamma = self.gamma if gamma is None else gamma
+        return PowerLaw(self.alpha, self.beta, gamma, damping, self.stiffness_)
+
 
 class NonNewtonianDashpot(AbstractForceModel):
     """Alizadeh, Bertrand & Chaouki (2013), eq. 21: a Hertz spring and a dashpot filled with a
     power-law liquid, F = -4/3·E*·√R*·δ^{3/2} - 4πμ·δ·sign(v)|v|^n (α = 3/2, β = 1, γ = n, C = 4πμ).
     """
+
+    free_parameters: ClassVar[tuple[str, ...]] = ("log_mu", "n")
+    damping_unit: ClassVar[float] = 4.0 * math.pi
+    gamma_max: ClassVar[float] = 5.0
 
     mu: ArrayLike
     n: ArrayLike
@@ -150,7 +182,8 @@ class NonNewtonianDashpot(AbstractForceModel):
 
         `NonNewtonianDashpot(mu, n)`, μ in N m^-1 (m/s)^-n.
         """
-        from ._master import damping_for_restitution
+        # The one import that closes a cycle (the master curves are built from these models).
+        from .._master.inverse import damping_for_restitution
 
         return damping_for_restitution(cls, restitution, v0, contact, n=n)
 
@@ -161,7 +194,16 @@ class NonNewtonianDashpot(AbstractForceModel):
         return contact.hertz_stiffness
 
     def damping_coefficient(self, contact):
-        return 4.0 * math.pi * jnp.asarray(self.mu)
+        return self.damping_unit * jnp.asarray(self.mu)
+
+    def with_damping(self, damping, gamma=None):
+        return NonNewtonianDashpot(damping / self.damping_unit, self.n if gamma is None else gamma)
+
+    @classmethod
+    def from_damping(cls, damping, gamma=None, stiffness=None):
+        if gamma is None:
+            raise ValueError("NonNewtonianDashpot.from_damping needs `gamma`, the index n")
+        return cls(damping / cls.damping_unit, gamma)
 
 
 class Hertz(AbstractForceModel):
@@ -177,8 +219,10 @@ class Hertz(AbstractForceModel):
         return jnp.zeros_like(contact.hertz_stiffness)
 
 
-class _AbstractHertzDashpot(AbstractForceModel):
+class AbstractHertzDashpot(AbstractForceModel):
     """A Hertz spring and a dashpot with one adjustable coefficient C, in SI units."""
+
+    free_parameters: ClassVar[tuple[str, ...]] = ("log_damping",)
 
     damping: ArrayLike
 
@@ -198,8 +242,15 @@ class _AbstractHertzDashpot(AbstractForceModel):
     def damping_coefficient(self, contact):
         return jnp.asarray(self.damping)
 
+    def with_damping(self, damping, gamma=None):
+        return type(self)(damping)
 
-class LeeHerrmann(_AbstractHertzDashpot):
+    @classmethod
+    def from_damping(cls, damping, gamma=None, stiffness=None):
+        return cls(damping)
+
+
+class LeeHerrmann(AbstractHertzDashpot):
     """Lee & Herrmann: a Hertz spring and a linear dashpot, F = -4/3·E*·√R*·δ^{3/2} - C·v.
     `damping` C is in N s/m."""
 
@@ -207,7 +258,7 @@ class LeeHerrmann(_AbstractHertzDashpot):
         return 1.5, 0.0, 1.0
 
 
-class KuwabaraKono(_AbstractHertzDashpot):
+class KuwabaraKono(AbstractHertzDashpot):
     """Kuwabara & Kono (also Brilliantov et al.): F = -4/3·E*·√R*·δ^{3/2} - C·δ^{1/2}·v.
     `damping` C is in N s m^-3/2."""
 
@@ -225,7 +276,7 @@ class KuwabaraKono(_AbstractHertzDashpot):
 
         `KuwabaraKono(C)`, C in N s m^-3/2.
         """
-        from ._master import damping_for_restitution
+        from .._master.inverse import damping_for_restitution
 
         return damping_for_restitution(cls, restitution, v0, contact)
 
@@ -233,7 +284,7 @@ class KuwabaraKono(_AbstractHertzDashpot):
         return 1.5, 0.5, 1.0
 
 
-class Tsuji(_AbstractHertzDashpot):
+class Tsuji(AbstractHertzDashpot):
     """Tsuji et al.: F = -4/3·E*·√R*·δ^{3/2} - C·δ^{1/4}·v, whose restitution does not depend on v0
     when C = α_d·√(m*·K) (see [`Tsuji.from_restitution`][]). `damping` C is in N s m^-5/4."""
 
@@ -263,6 +314,8 @@ class Tsuji(_AbstractHertzDashpot):
 
 class LinearSpringDashpot(AbstractForceModel):
     """The linear spring-dashpot, F = -K·δ - C·v (eqs. 4-6)."""
+
+    free_parameters: ClassVar[tuple[str, ...]] = ("log_damping",)
 
     stiffness_: ArrayLike
     damping: ArrayLike
@@ -308,3 +361,12 @@ class LinearSpringDashpot(AbstractForceModel):
 
     def damping_coefficient(self, contact):
         return jnp.asarray(self.damping)
+
+    def with_damping(self, damping, gamma=None):
+        return LinearSpringDashpot(self.stiffness_, damping)
+
+    @classmethod
+    def from_damping(cls, damping, gamma=None, stiffness=None):
+        if stiffness is None:
+            raise ValueError("LinearSpringDashpot.from_damping needs its `stiffness` K (N/m)")
+        return cls(stiffness, damping)

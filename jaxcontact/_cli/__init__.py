@@ -7,7 +7,7 @@ import pathlib
 import sys
 import time
 
-from ._files import write_atomic
+from .._util.files import write_atomic
 
 
 class _Parser(argparse.ArgumentParser):
@@ -57,7 +57,7 @@ def _demo(args) -> int:
 
     import jaxcontact as jc
 
-    from ._figures import restitution_curves
+    from .._apps.figures import restitution_curves
 
     out = pathlib.Path(args.out)
     mats = jc.materials()
@@ -202,7 +202,7 @@ def _fit(args) -> int:
 
     import jaxcontact as jc
 
-    from ._figures import calibration_plot
+    from .._apps.figures import calibration_plot
 
     data = jc.load_restitution(args.data)
     contact, described = _contact(args)
@@ -291,7 +291,7 @@ def _generate(args) -> int:
 
     import jaxcontact as jc
 
-    from ._restitution_data import write_restitution
+    from .._util.restitution_data import write_restitution
 
     contact, described = _contact(args)
     mu, n, source = _nonnewtonian_parameters(args)
@@ -414,7 +414,7 @@ def _curve(args) -> int:
         write_atomic(pathlib.Path(args.csv), write)
         print(f"wrote {args.csv}")
     if args.plot:
-        from ._figures import panels
+        from .._apps.figures import panels
 
         spec = lambda y, label, scale=1.0: dict(  # noqa: E731
             xlabel="impact velocity $v_0$ (m/s)",
@@ -474,7 +474,7 @@ def _reproduce(args) -> int:
 
 def _tables(args) -> int:
     """Regenerate the master-curve tables with the ODE solve."""
-    from ._master import build_tables
+    from .._master.build import build_tables
 
     print(f"Tabulating the master curves (tight ODE solves, float64) into {args.out}")
     build_tables(args.out, log=lambda line: print(line, flush=True))
@@ -488,7 +488,7 @@ def _identifiability(args) -> int:
 
     import jaxcontact as jc
 
-    from ._figures import identifiability_map
+    from .._apps.figures import identifiability_map
 
     contact, described = _contact(args)
     mu, n, source = _nonnewtonian_parameters(args)

@@ -10,9 +10,9 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ._collide import collide
-from ._contact import Contact
-from ._models import NonNewtonianDashpot
+from .._collide import collide
+from .._physics.contact import Contact
+from .._physics.models import NonNewtonianDashpot
 
 
 class Identifiability(eqx.Module):

@@ -25,12 +25,13 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._calibrate import calibrate_batch, starting_model
-from ._collide import collide, trajectory
-from ._contact import Contact
-from ._files import write_atomic
-from ._materials import assumed_materials, materials, particle_particle_parameters, particle_wall_parameters
-from ._models import KuwabaraKono, NonNewtonianDashpot, PowerLaw, Tsuji
+from ..._collide import collide, trajectory
+from ..._inference.calibrate import calibrate_batch, starting_model
+from ..._physics.contact import Contact
+from ..._physics.materials import assumed_materials, materials
+from ..._physics.models import KuwabaraKono, NonNewtonianDashpot, PowerLaw, Tsuji
+from ..._physics.paper import particle_particle_parameters, particle_wall_parameters
+from ..._util.files import write_atomic
 
 # What stands in for what the paper leaves out. Printed by the CLI and listed in the report.
 ASSUMPTIONS = (
@@ -274,8 +275,8 @@ def reproduce(out, *, points: int = 120, progress: Callable[[str], None] | None 
     A [`Reproduction`][]: one [`Check`][] per figure (claim, measured numbers, verdict) and the raw
     numbers behind them, in SI units.
     """
-    from ._figures import panels
-    from ._report import write_reports
+    from ..figures import panels
+    from ..report import write_reports
 
     if not jax.config.jax_enable_x64:
         raise RuntimeError('reproduce needs float64: call jax.config.update("jax_enable_x64", True) first')

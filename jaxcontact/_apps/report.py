@@ -5,7 +5,7 @@ import base64
 import html
 import pathlib
 
-from ._files import write_atomic
+from .._util.files import write_atomic
 
 _INTRO = (
     "This report reproduces the results of E. Alizadeh, F. Bertrand and J. Chaouki, *Development of a "

@@ -45,7 +45,6 @@ of diffrax's loops and root finders. Second derivatives raise `NotImplementedErr
 """
 
 import dataclasses
-import warnings
 
 import diffrax
 import equinox as eqx
@@ -55,168 +54,11 @@ from jax.interpreters import ad, batching, mlir
 import jax.numpy as jnp
 from jaxtyping import Array, ArrayLike, Bool, Float, Int
 
-from ._models import power, signed_power
-from ._root import SafeNewton
-from ._validation import check_positive
+from .options import SolverOptions
+from .problem import Scaled, ScaledCollision
+from .root import SafeNewton
 
 PARAMETERS = ("lam", "alpha", "beta", "gamma")
-
-
-class SolverOptions(eqx.Module):
-    """How [`collide`][jaxcontact.collide] integrates. All tolerances refer to the dimensionless
-    overlap ξ = δ/D and rate ξ' = v/v0, which are of order 1 during a collision (and, when
-    differentiating, to their sensitivities).
-
-    **Fields:**
-
-    - `rtol`, `atol`: the step-size controller's tolerances; `None` picks 1e-8 / 1e-10 in float64
-        and 1e-5 / 1e-7 in float32.
-    - `solver`: a diffrax Runge-Kutta solver with dense output (default `diffrax.Dopri5()`).
-    - `adjoint`: deprecated and ignored. Derivatives are exact forward sensitivities in every mode
-        (`jax.grad`, `jax.vjp`, `jax.jacfwd`, `jax.jvp`); passing an adjoint warns.
-    - `max_steps`: the step budget of each of the eight segments of a collision.
-    - `max_scaled_time`: the time budget in units of T = D/v0 (an elastic Hertz contact lasts
-        about 3.2 T).
-    """
-
-    rtol: float | None = None
-    atol: float | None = None
-    solver: diffrax.AbstractSolver = diffrax.Dopri5()
-    adjoint: diffrax.AbstractAdjoint | None = None
-    max_steps: int = 512
-    max_scaled_time: float = 1e3
-
-    def __check_init__(self):
-        check_positive("rtol", self.rtol)
-        check_positive("atol", self.atol)
-        check_positive("max_scaled_time", self.max_scaled_time)
-        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1:
-            raise ValueError(f"`max_steps` must be a positive integer, got {self.max_steps!r}")
-        if not isinstance(self.solver, diffrax.AbstractSolver):
-            raise TypeError(f"`solver` must be a diffrax solver, got {self.solver!r}")
-        if self.adjoint is not None:
-            if not isinstance(self.adjoint, diffrax.AbstractAdjoint):
-                raise TypeError(f"`adjoint` must be a diffrax adjoint, got {self.adjoint!r}")
-            warnings.warn(
-                "`adjoint` is deprecated and ignored: collide's derivatives are exact forward "
-                "sensitivities in every mode (jax.grad, jax.vjp, jax.jacfwd, jax.jvp); drop the argument",
-                DeprecationWarning,
-                stacklevel=4,
-            )
-
-    def tolerances(self, dtype) -> tuple:
-        """(rtol, atol, root-finder tolerance) for computations in `dtype`."""
-        double = jnp.finfo(dtype).bits == 64
-        rtol = self.rtol if self.rtol is not None else (1e-8 if double else 1e-5)
-        atol = self.atol if self.atol is not None else (1e-10 if double else 1e-7)
-        root = jnp.maximum(jnp.minimum(rtol, atol) * 1e-2, 10 * jnp.finfo(dtype).eps)
-        return rtol, atol, root
-
-    def traced(self, dtype) -> "SolverOptions":
-        """These options with the tolerances and the time budget as `dtype` arrays (defaults filled
-        in), so that a jit-compiled solve does not recompile for new values of them."""
-        rtol, atol, _ = self.tolerances(dtype)
-        return dataclasses.replace(
-            self,
-            rtol=jnp.asarray(rtol, dtype),
-            atol=jnp.asarray(atol, dtype),
-            max_scaled_time=jnp.asarray(self.max_scaled_time, dtype),
-            adjoint=None,
-        )
-
-
-def ends_power(alpha, beta) -> int:
-    """The q of the overlap variable w = ξ^(1/q): the smallest of 1, 2, 4 for which q·α and q·β
-    are whole numbers (so every power of ξ is a polynomial in w), and 4 for exponents that are
-    arrays or that no such q makes whole."""
-    if isinstance(alpha, (int, float)) and isinstance(beta, (int, float)):
-        for q in (1, 2, 4):
-            if float(q * alpha).is_integer() and float(q * beta).is_integer():
-                return q
-    return 4
-
-
-def _polynomial(w, exponent):
-    """ξ^(m/q) = w^m: an integer power when m = q·(exponent) is a whole number known now (smooth
-    across w = 0, where the last step may overshoot separation), else max(w, 0)^m."""
-    if isinstance(exponent, (int, float)) and float(exponent).is_integer():
-        return w ** int(exponent)
-    return power(jnp.maximum(w, 0.0), exponent)
-
-
-class Scaled(eqx.Module):
-    """The dimensionless problem: the exponents α, β, γ and the group Λ (all dimensionless)."""
-
-    alpha: ArrayLike
-    beta: ArrayLike
-    gamma: ArrayLike
-    lam: Array
-
-    @property
-    def q(self) -> int:
-        return ends_power(self.alpha, self.beta)
-
-    def force(self, w, u):
-        """The dimensionless force f = -ξ'' (positive = repulsive) at w = ξ^(1/q) and rate u."""
-        q = self.q
-        elastic = _polynomial(w, q * self.alpha)
-        return elastic + self.lam * _polynomial(w, q * self.beta) * signed_power(u, self.gamma)
-
-    def force_at_overlap(self, xi, u):
-        """The same force at the overlap ξ (clamped at 0)."""
-        xi = jnp.maximum(xi, 0.0)
-        return power(xi, self.alpha) + self.lam * power(xi, self.beta) * signed_power(u, self.gamma)
-
-    def overlap(self, w):
-        """ξ = w^q."""
-        return w**self.q
-
-    def field(self, s, y):
-        """d(t, w, u)/ds, with s the arc length in the (t, w) plane: dt/ds = a/ρ, dw/ds = u/ρ,
-        du/ds = -f·a/ρ, a = dξ/dw = q·w^(q-1), ρ = √(u² + a²)."""
-        _, w, u = y
-        a = self.q * w ** (self.q - 1)
-        inverse = jax.lax.rsqrt(u**2 + a**2)
-        dt = a * inverse
-        return jnp.stack([dt, u * inverse, -dt * self.force(w, u)])
-
-    def force_rate(self, w, u):
-        """ρ·df/ds = ∂f/∂w·u - ∂f/∂u·f·a: the sign of df/dt where w > 0, and finite at first touch.
-        Zero at a peak of the repulsive force."""
-        a = self.q * w ** (self.q - 1)
-        f = self.force(w, u)
-        _, rate = jax.jvp(self.force, (w, u), (u, -f * a))
-        return rate
-
-    def attraction_margin(self, w, u):
-        """Positive while the force is repulsive on the way out, zero when it turns attractive.
-
-        With β < α the force -ξ^β·(ξ^(α-β) - Λ|u|^γ) on the way out turns attractive when
-        ξ = (Λ|u|^γ)^(1/(α-β)), always before ξ reaches 0 when Λ > 0. Written this way the
-        condition is smooth, where the force itself is steep near separation. Held at 1 (never
-        firing) when Λ = 0.
-        """
-        threshold = power(self.lam, 1.0 / (self.alpha - self.beta))
-        rebound = jnp.maximum(-u, 0.0)
-        margin = self.overlap(w) - threshold * power(rebound, self.gamma / (self.alpha - self.beta))
-        return jnp.where(self.lam > 0, margin, 1.0)
-
-
-class ScaledCollision(eqx.Module):
-    """The dimensionless outcome of [`solve_scaled`][jaxcontact.solve_scaled]: times in T, the
-    overlap in D, the force in m*·v0²/D, impulses in m*·v0 (see [`Collision`][jaxcontact.Collision]
-    for the meaning of each field)."""
-
-    restitution: Float[Array, ""]
-    restitution_no_attraction: Float[Array, ""]
-    contact_time: Float[Array, ""]
-    repulsive_time: Float[Array, ""]
-    max_overlap: Float[Array, ""]
-    max_force: Float[Array, ""]
-    impulse_repulsive: Float[Array, ""]
-    impulse_attractive: Float[Array, ""]
-    separated: Bool[Array, ""]
-    num_steps: Int[Array, ""]
 
 
 class _Ends(eqx.Module):

@@ -1,16 +1,15 @@
-"""Materials (sphere and plate properties) and the paper's parameter tables, loaded from `data/`."""
+"""Materials: the elastic and geometric properties of spheres and plates (the paper's Table 1, and the
+labelled assumptions of `data/assumed_properties.csv`)."""
 
-import csv
-import dataclasses
 import functools as ft
-import importlib.resources
 import math
-import pathlib
 
 import equinox as eqx
 from jaxtyping import ArrayLike
 
-from ._validation import check_positive, check_range
+from .._util.files import read_table
+from .._util.lookup import Lookup
+from .._util.validation import check_positive, check_range
 
 
 class Material(eqx.Module):
@@ -53,24 +52,7 @@ checked under a `jit` trace).
 """
 
 
-def _data_file(name: str):
-    """Find a bundled CSV: inside the installed package, else in the source tree's `data/`."""
-    packaged = importlib.resources.files("jaxcontact").joinpath("data", name)
-    if packaged.is_file():
-        return packaged
-    source = pathlib.Path(__file__).resolve().parent.parent / "data" / name
-    if source.is_file():
-        return source
-    raise FileNotFoundError(f"jaxcontact's bundled data file {name!r} is missing from the installation")
-
-
-def _read_table(name: str) -> list[dict[str, str]]:
-    with _data_file(name).open("r", encoding="utf-8") as f:
-        lines = [line for line in f if not line.startswith("#")]
-    return list(csv.DictReader(lines))
-
-
-def _float_or_none(text: str) -> float | None:
+def float_or_none(text: str) -> float | None:
     return float(text) if text.strip() else None
 
 
@@ -82,16 +64,16 @@ def _material(row: dict[str, str]) -> Material:
         density=float(row["density_kg_m3"]),
         radius=float(row["diameter_mm"]) / 2000.0,
         name=row["abbr"],
-        hardness_vickers=_float_or_none(row["hardness_vickers"]),
+        hardness_vickers=float_or_none(row["hardness_vickers"]),
     )
 
 
 @ft.cache
 def _table1() -> tuple[Material, ...]:
-    return tuple(_material(row) for row in _read_table("table1_materials.csv"))
+    return tuple(_material(row) for row in read_table("table1_materials.csv"))
 
 
-def materials() -> dict[str, Material]:
+def materials() -> Lookup[Material]:
     """The spheres of the paper's Table 1, by abbreviation.
 
     **Returns:**
@@ -101,7 +83,7 @@ def materials() -> dict[str, Material]:
     tabulated diameter). `"SS"` is also the stainless steel 304 plate of the particle/wall experiments.
     Source: Alizadeh, Bertrand & Chaouki, Powder Technology 237 (2013), Table 1 (supplier data).
     """
-    return {m.name: m for m in _table1()}
+    return Lookup(((m.name, m) for m in _table1()), what="material")
 
 
 def material(abbr: str) -> Material:
@@ -115,11 +97,11 @@ def material(abbr: str) -> Material:
 @ft.cache
 def _assumed() -> tuple[tuple[Material, str, str], ...]:
     return tuple(
-        (_material(row), row["name"], row["used_for"]) for row in _read_table("assumed_properties.csv")
+        (_material(row), row["name"], row["used_for"]) for row in read_table("assumed_properties.csv")
     )
 
 
-def assumed_materials(used_for: str = "particle/particle") -> dict[str, Material]:
+def assumed_materials(used_for: str = "particle/particle") -> Lookup[Material]:
     """Sphere properties the paper does **not** give, as labelled assumptions (`data/assumed_properties.csv`).
 
     **Arguments:**
@@ -137,72 +119,9 @@ def assumed_materials(used_for: str = "particle/particle") -> dict[str, Material
     if not rows:
         uses = sorted({use for _, _, use in _assumed()})
         raise ValueError(f"`used_for` must be one of {uses}, got {used_for!r}")
-    return {m.name: m for m in rows}
+    return Lookup(((m.name, m) for m in rows), what=f"assumed {used_for} material")
 
 
 def assumption_notes() -> dict[str, str]:
     """Abbreviation -> a one-line description of each assumed material, for printing."""
     return {f"{m.name} ({use})": name for m, name, use in _assumed()}
-
-
-@dataclasses.dataclass(frozen=True)
-class TableParameters:
-    """One row of the paper's Table 2 or 3: fitted parameters of the non-Newtonian dashpot.
-
-    **Fields:**
-
-    - `abbr`, `name`: the material.
-    - `mu`: μ, in N m⁻¹ (m/s)^-n.
-    - `n`: the power-law index n_l, dimensionless.
-    - `v_min`, `v_max`: the velocity range of the data it was fitted to, in m/s (`None` where the
-      paper gives none).
-    - `source`: which table of the paper.
-    """
-
-    abbr: str
-    name: str
-    mu: float
-    n: float
-    v_min: float | None
-    v_max: float | None
-    source: str
-
-    def model(self):
-        """This row as a [`NonNewtonianDashpot`][]."""
-        from ._models import NonNewtonianDashpot
-
-        return NonNewtonianDashpot(mu=self.mu, n=self.n)
-
-
-@ft.cache
-def _parameters(file: str, source: str) -> tuple[TableParameters, ...]:
-    return tuple(
-        TableParameters(
-            abbr=row["abbr"],
-            name=row.get("name", row["abbr"]),
-            mu=float(row["mu"]),
-            n=float(row["n_l"]),
-            v_min=_float_or_none(row["v_min_m_s"]),
-            v_max=_float_or_none(row["v_max_m_s"]),
-            source=source,
-        )
-        for row in _read_table(file)
-    )
-
-
-def particle_wall_parameters() -> dict[str, TableParameters]:
-    """The paper's Table 3, by abbreviation: μ and n for each Table 1 sphere on the SS 304 plate.
-
-    Includes `"PP"` (polypropylene, Section 5.1.2), whose elastic constants the paper does not give.
-    μ is in N m⁻¹ (m/s)^-n; velocities in m/s.
-    """
-    return {p.abbr: p for p in _parameters("table3_particle_wall.csv", "Table 3")}
-
-
-def particle_particle_parameters() -> dict[str, TableParameters]:
-    """The paper's Table 2, by abbreviation: μ and n for collisions of two identical spheres.
-
-    The sizes and elastic constants of these spheres are **not** in the paper: whatever is used for
-    them is an assumption. μ is in N m⁻¹ (m/s)^-n; velocities in m/s.
-    """
-    return {p.abbr: p for p in _parameters("table2_particle_particle.csv", "Table 2")}

@@ -1,0 +1,1 @@
+"""Applications: figures, the reproduction of the paper, and its report."""

@@ -1,0 +1,347 @@
+"""The fitting loops behind `calibrate`: the model as a PowerLaw family with traced exponents, the
+padded data, the per-point Jacobian through the solve, Levenberg-Marquardt (optimistix) and optax
+loops that stop on the Gauss-Newton step, and the batch over datasets."""
+
+from collections.abc import Callable
+import math
+from typing import Any
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jax.sharding import NamedSharding, PartitionSpec
+import jax.tree_util as jtu
+from jaxtyping import Array
+import optax
+import optimistix as optx
+
+from .._physics.contact import Contact
+from .._physics.models import AbstractForceModel, PowerLaw
+from .._solve.options import SolverOptions
+from .._solve.single import collide_one
+from .._util.arrays import pad
+
+# What `status` means, by code; `Calibration.reason` says it.
+STATUS = (
+    "converged",
+    "the step budget ran out before the tolerance was met",
+    "the loss or the parameters became non-finite",
+    "a simulated collision did not separate at the fitted parameters",
+    "the power-law index left its valid range (0 < n ≤ 5 for NonNewtonianDashpot, γ > 0 for PowerLaw); "
+    "the starting model is returned",
+)
+
+
+class Family(eqx.Module):
+    """A model as the PowerLaw family: F = -K δ^α - exp(θ₀ + offset)·δ^β·sign(v)|v|^γ, with γ = θ₁
+    when the model has two free parameters. One compilation serves every model with the same
+    number of free parameters."""
+
+    alpha: Array
+    beta: Array
+    gamma: Array
+    stiffness: Array
+    offset: Array
+    gamma_max: Array  # the largest valid γ = θ₁ (5 for the non-Newtonian dashpot's n)
+
+    @staticmethod
+    def encode(model: AbstractForceModel, contact: Contact, dtype) -> tuple[Array, "Family"]:
+        """(θ, family) for one model and contact: θ = (log μ, n), (log C, γ) or (log C,), as the
+        model's class says (`free_parameters`)."""
+        names = free_parameters(model)
+        alpha, beta, gamma = model.exponents()
+        offset = math.log(type(model).damping_unit)
+        log_damping = jnp.log(model.damping_coefficient(contact)) - offset
+        theta = jnp.stack([log_damping, jnp.asarray(gamma, dtype)]) if len(names) == 2 else log_damping[None]
+        as_array = lambda x: jnp.asarray(x, dtype)  # noqa: E731
+        values = (alpha, beta, gamma, model.stiffness(contact), offset, type(model).gamma_max)
+        return theta.astype(dtype), Family(*map(as_array, values))
+
+    def valid(self, theta):
+        """Whether θ is inside the model's domain (γ in (0, gamma_max] when γ is free)."""
+        return (theta[1] > 0) & (theta[1] <= self.gamma_max) if theta.shape[0] == 2 else jnp.array(True)
+
+    def model(self, theta):
+        gamma = theta[1] if theta.shape[0] == 2 else self.gamma
+        return PowerLaw(self.alpha, self.beta, gamma, jnp.exp(theta[0] + self.offset), self.stiffness)
+
+
+def free_parameters(model: AbstractForceModel) -> tuple[str, ...]:
+    """The free parameters of `model`'s class, in the order of `Calibration.params`."""
+    names = type(model).free_parameters
+    if not names:
+        raise ValueError(
+            f"{type(model).__name__} has no damping parameters to calibrate; pass a NonNewtonianDashpot, "
+            "KuwabaraKono, Tsuji, LeeHerrmann, LinearSpringDashpot or PowerLaw as the starting model"
+        )
+    return names
+
+
+def decode(start: AbstractForceModel, theta: Array) -> AbstractForceModel:
+    """The model of `start`'s class at parameters θ."""
+    damping = jnp.exp(theta[0] + math.log(type(start).damping_unit))
+    return start.with_damping(damping, theta[1] if theta.shape[0] == 2 else None)
+
+
+class Fit(eqx.Module):
+    """One fit's raw outcome (θ, covariance, loss, residuals, fitted restitution, status code,
+    iterations, loss history, identifiability), which `calibrate` turns into a `Calibration`."""
+
+    theta: Array
+    covariance: Array
+    loss: Array
+    residuals: Array
+    fitted: Array
+    status: Array
+    num_steps: Array
+    history: Array
+    identifiable: Array
+
+
+def _residuals_and_jacobian(state):
+    """The residuals and Jacobian at the last accepted point, from optimistix's Levenberg-Marquardt
+    state. The one place that reads optimistix's private solver state (`f_info`): pyproject.toml
+    bounds optimistix to the versions where it has this layout."""
+    return state.f_info.residual, state.f_info.jac.as_matrix()
+
+
+def _model_output(state):
+    """The model's (restitution, separated) at the last accepted point, from the solver's state."""
+    return state.aux
+
+
+class Data(eqx.Module):
+    """One dataset, padded: velocities (m/s), restitution, weights 1/s_i (0 where padded)."""
+
+    v0: Array
+    restitution: Array
+    weight: Array
+    mask: Array
+
+    def residuals(self, e):
+        """r_i = w_i·v0_i·(e_i - e_model,i) for the model's restitution `e`."""
+        return self.weight * self.v0 * (self.restitution - e)
+
+    def residual_jacobian(self, jacobian):
+        """∂r/∂θ from ∂e_model/∂θ."""
+        return -(self.weight * self.v0)[:, None] * jacobian
+
+
+class Config(eqx.Module):
+    """How to fit: the optimiser (`method`, `optimizer`, `steps`, `tol`), how to differentiate
+    (`gradients`), the solver options, and the progress callback."""
+
+    method: str = eqx.field(static=True)
+    gradients: str = eqx.field(static=True)
+    optimizer: Any = eqx.field(static=True)
+    buffer: int = eqx.field(static=True)  # the length of the loss history, ≥ steps
+    weighted: bool = eqx.field(static=True)
+    progress: Callable | None = eqx.field(static=True)
+    options: SolverOptions
+    steps: Array
+    tol: Array
+
+
+def _simulate(theta, family, contact, v0, options):
+    """The model's restitution and separation flags at the velocities `v0`, at parameters θ."""
+    out = jax.vmap(collide_one, in_axes=(None, None, 0, None))(family.model(theta), contact, v0, options)
+    return out.restitution, out.separated
+
+
+def _simulate_with_jacobian(theta, family, contact, v0, config):
+    """(e, ∂e/∂θ, separated): each point differentiated on its own, by forward mode (p tangent
+    solves) or reverse mode (one backward pass), as `config.gradients` says."""
+
+    def point(th, v):
+        e, separated = _simulate(th, family, contact, v[None], config.options)
+        return e[0], (e[0], separated[0])
+
+    grad = jax.jacfwd if config.gradients == "forward" else jax.jacrev
+    jacobian, (e, separated) = jax.vmap(grad(point, has_aux=True), in_axes=(None, 0))(theta, v0)
+    return e, jacobian, separated
+
+
+def _model_restitution(family, contact, config):
+    """θ ↦ (restitution, separated) at the data's velocities, with a custom JVP that supplies the
+    per-point Jacobian. Linearised (by optimistix) or transposed (by `jax.grad` inside an optax line
+    search), it becomes a plain matrix product."""
+
+    @jax.custom_jvp
+    def restitution(theta, v0):
+        e, separated = _simulate(theta, family, contact, v0, config.options)
+        return e, separated.astype(theta.dtype)
+
+    @restitution.defjvp
+    def _(primals, tangents):
+        theta, v0 = primals
+        e, jacobian, separated = _simulate_with_jacobian(theta, family, contact, v0, config)
+        return (e, separated.astype(theta.dtype)), (jacobian @ tangents[0], jnp.zeros_like(e))
+
+    return restitution
+
+
+def _residual_fn(family, contact, data, config):
+    """θ ↦ (r, (e_model, separated)), r_i = w_i·v0_i·(e_i - e_model,i)."""
+    restitution = _model_restitution(family, contact, config)
+
+    def fn(theta, args=None):
+        e, separated = restitution(theta, data.v0)
+        return data.residuals(e), (e, separated)
+
+    return fn
+
+
+def _report(config, k, loss):
+    if config.progress is not None:
+        jax.debug.callback(config.progress, k, loss)
+
+
+def statistics(r, jacobian, data, config):
+    """(Gauss-Newton step, covariance, identifiable) at a point with residuals r and Jacobian J."""
+    p = jacobian.shape[1]
+    hessian = jacobian.T @ jacobian
+    eigenvalues = jnp.linalg.eigvalsh(hessian)
+    identifiable = eigenvalues[0] > 1e3 * jnp.finfo(r.dtype).eps * eigenvalues[-1]
+    inverse = jnp.linalg.inv(jnp.where(identifiable, hessian, jnp.eye(p, dtype=r.dtype)))
+    dof = jnp.sum(data.mask) - p
+    loss = jnp.sum(r**2)
+    variance = 1.0 if config.weighted else jnp.where(dof > 0, loss / jnp.maximum(dof, 1), jnp.inf)
+    covariance = jnp.where(identifiable, variance * inverse, jnp.inf)
+    # The least-norm solution of J·δ = r (the Gauss-Newton step, negated); defined for singular J.
+    step = jnp.linalg.lstsq(jacobian, r)[0]
+    return step, covariance, identifiable
+
+
+def has_converged(r, jacobian, theta, data, config):
+    """Whether the fit has converged at θ: the Gauss-Newton step there is below tol·(1 + max|θ|),
+    or below 1e-3 of each parameter's standard error (a step the data cannot tell from zero).
+
+    The Jacobian is exact to the solve's tolerance (forward sensitivities of a solve with smooth
+    ends), so the computed step falls to the solve's own error at the optimum: about 1e-8 relative
+    at the defaults, far below either test.
+    """
+    step, covariance, identifiable = statistics(r, jacobian, data, config)
+    tolerance = config.tol * (1.0 + jnp.max(jnp.abs(theta)))
+    errors = jnp.sqrt(jnp.diagonal(covariance))
+    # (Infinite errors, as with no degrees of freedom left, make no step negligible.)
+    known = identifiable & jnp.all(jnp.isfinite(errors))
+    negligible = known & jnp.all(jnp.abs(step) <= 1e-3 * errors)
+    return (jnp.max(jnp.abs(step)) <= tolerance) | negligible
+
+
+def _fit_optax(theta0, family, contact, data, config):
+    # Each iteration evaluates the residuals and their Jacobian once, at the current θ: the
+    # optimiser gets the loss and its gradient 2·Jᵀr, and the loop stops when the Gauss-Newton step
+    # there is below tolerance, so that the returned θ comes with its own residuals and Jacobian.
+    # A line search the optimiser runs calls `objective` (and may differentiate it) on its own.
+    residuals = _residual_fn(family, contact, data, config)
+    objective = lambda theta: jnp.sum(residuals(theta)[0] ** 2)  # noqa: E731
+    optimizer = config.optimizer
+
+    def cond(carry):
+        return ~carry[3]
+
+    def body(carry):
+        theta, state, k, _, converged, history, _ = carry
+        e, jacobian, separated = _simulate_with_jacobian(theta, family, contact, data.v0, config)
+        r, jacobian = data.residuals(e), data.residual_jacobian(jacobian)
+        value = jnp.sum(r**2)
+        grad = 2.0 * jacobian.T @ r
+        converged = has_converged(r, jacobian, theta, data, config)
+        bad = ~jnp.isfinite(value) | ~jnp.all(jnp.isfinite(grad))
+        history = history.at[k].set(value)
+        _report(config, k, value)
+        stop = converged | bad | (k + 1 >= config.steps)
+        updates, state = optimizer.update(grad, state, theta, value=value, grad=grad, value_fn=objective)
+        new = jnp.where(stop, theta, optax.apply_updates(theta, updates))
+        return new, state, k + 1, stop, converged & ~bad, history, (r, jacobian, e, separated)
+
+    history = jnp.full((config.buffer,), jnp.nan, theta0.dtype)
+    n, p = data.v0.shape[0], theta0.shape[0]
+    zeros = jnp.zeros((n,), theta0.dtype)
+    last = (zeros, jnp.zeros((n, p), theta0.dtype), zeros, jnp.zeros((n,), bool))
+    carry = (theta0, optimizer.init(theta0), jnp.array(0), jnp.array(False), jnp.array(False), history, last)
+    theta, _, k, _, converged, history, (r, jacobian, e, separated) = jax.lax.while_loop(cond, body, carry)
+    return theta, k, converged, history, r, jacobian, e, separated
+
+
+def _fit_lm(theta0, family, contact, data, config):
+    fn = eqx.filter_closure_convert(_residual_fn(family, contact, data, config), theta0, None)
+    solver = optx.LevenbergMarquardt(rtol=config.tol, atol=config.tol)
+    options, tags = {}, frozenset()
+    f_struct, aux_struct = fn.out_struct
+    state0 = solver.init(fn, theta0, None, options, f_struct, aux_struct, tags)
+    dynamic0, static = eqx.partition(state0, eqx.is_array)
+
+    def cond(carry):
+        return ~carry[3]
+
+    def body(carry):
+        theta, dynamic, k, _, history, _, _ = carry
+        state = eqx.combine(static, dynamic)
+        theta, state, _ = solver.step(fn, theta, None, options, state, tags)
+        _, result = solver.terminate(fn, theta, None, options, state, tags)
+        # The state holds the residuals and Jacobian at the last accepted point, `theta`. Stop on
+        # the Gauss-Newton step there (as the optax path does), not on optimistix's Cauchy test,
+        # which also fires when a heavily damped step is merely short.
+        r, jacobian = _residuals_and_jacobian(state)
+        loss = jnp.sum(r**2)
+        converged = has_converged(r, jacobian, theta, data, config)
+        history = history.at[k].set(loss)
+        _report(config, k, loss)
+        failed = (result != optx.RESULTS.successful) | ~jnp.all(jnp.isfinite(theta))
+        stop = converged | failed | (k + 1 >= config.steps)
+        dynamic = eqx.filter(state, eqx.is_array)
+        return theta, dynamic, k + 1, stop, history, converged & ~failed, (r, jacobian)
+
+    history = jnp.full((config.buffer,), jnp.nan, theta0.dtype)
+    n, p = data.v0.shape[0], theta0.shape[0]
+    last = (jnp.zeros((n,), theta0.dtype), jnp.zeros((n, p), theta0.dtype))
+    carry = (theta0, dynamic0, jnp.array(0), jnp.array(False), history, jnp.array(False), last)
+    theta, dynamic, k, _, history, converged, (r, jacobian) = jax.lax.while_loop(cond, body, carry)
+    # The solver's state also holds the model's output at the accepted `theta`.
+    e, separated = _model_output(eqx.combine(static, dynamic))
+    return theta, k, converged, history, r, jacobian, e, separated > 0.5
+
+
+def fit_one(theta0, family, contact, data, config):
+    fit = _fit_lm if config.method == "lm" else _fit_optax
+    # The loops stop on `_converged` evaluated at the θ they return, with that θ's own r and J.
+    theta, k, converged, history, r, J, fitted, separated = fit(theta0, family, contact, data, config)
+    diverged = ~jnp.all(jnp.isfinite(theta))
+    # Outside the model's domain (reachable by a long trial step) no model can be returned.
+    invalid = ~diverged & ~family.valid(theta)
+    theta = jnp.where(diverged | invalid, theta0, theta)
+    loss = jnp.sum(r**2)
+    _, covariance, identifiable = statistics(r, J, data, config)
+    finite = jnp.isfinite(loss) & ~diverged
+    separated = jnp.all(separated | ~data.mask)
+    status = jnp.select([~finite, invalid, ~converged, ~separated], [2, 4, 1, 3], 0)
+    return Fit(
+        theta=theta,
+        covariance=covariance,
+        loss=loss,
+        residuals=r,
+        fitted=fitted,
+        status=status,
+        num_steps=k,
+        history=history,
+        identifiable=identifiable,
+    )
+
+
+@eqx.filter_jit
+def fit_batch(theta0, family, contact, data, config, mesh=None):
+    """One fit per dataset (the leading axis), vmapped. With `mesh`, the datasets are padded to a
+    multiple of its device count (with copies of the last one) and GSPMD splits them over it."""
+    inputs = (theta0, family, contact, data)
+    if mesh is None:
+        return jax.vmap(fit_one, in_axes=(0, 0, 0, 0, None))(*inputs, config)
+    count = theta0.shape[0]
+    extra = (-count) % mesh.size
+    inputs = jtu.tree_map(lambda x: pad(x, count + extra), inputs)
+    sharding = NamedSharding(mesh, PartitionSpec(mesh.axis_names[0]))
+    inputs = jax.lax.with_sharding_constraint(inputs, sharding)
+    out = jax.vmap(fit_one, in_axes=(0, 0, 0, 0, None))(*inputs, config)
+    out = jax.lax.with_sharding_constraint(out, sharding)
+    return jtu.tree_map(lambda x: x[:count], out)

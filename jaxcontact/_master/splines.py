@@ -1,0 +1,45 @@
+"""Cubic B-splines with not-a-knot ends: numpy for the coefficients, JAX or numpy for evaluation."""
+
+import jax.numpy as jnp
+import numpy as np
+
+
+def not_a_knot(x: np.ndarray) -> np.ndarray:
+    """Not-a-knot cubic knots for data sites `x`: x0 and x_last four times, no knot at x1, x_{m-2}."""
+    return np.concatenate([[x[0]] * 4, x[2:-2], [x[-1]] * 4])
+
+
+def basis(knots, x, xp=jnp, step=None):
+    """(span i, the four cubic B-splines B_{i-3..i} at x) by Cox-de Boor; `x` is clamped to the
+    knot range (callers check the range first). With `step`, the data sites are uniform with that
+    spacing, and the span is found by arithmetic instead of a search."""
+    m = knots.shape[0]
+    x = xp.clip(x, knots[0], knots[-1])
+    if step is None:
+        i = xp.clip(xp.searchsorted(knots, x, side="right") - 1, 3, m - 5)
+    else:  # cell j of the sites lies in span j + 2 (the two end spans are two cells wide)
+        i = xp.clip(xp.floor((x - knots[0]) / step).astype(int) + 2, 3, m - 5)
+    values = [xp.ones_like(x)]
+    left, right = [], []
+    for j in range(1, 4):
+        left.append(x - knots[i + 1 - j])
+        right.append(knots[i + j] - x)
+        saved = xp.zeros_like(x)
+        new = []
+        for r in range(j):
+            temp = values[r] / (right[r] + left[j - r - 1])
+            new.append(saved + right[r] * temp)
+            saved = left[j - r - 1] * temp
+        new.append(saved)
+        values = new
+    return i, xp.stack(values)
+
+
+def collocation(x: np.ndarray) -> np.ndarray:
+    """The matrix A[k, j] = B_j(x_k) of the not-a-knot cubic spline on sites x."""
+    knots = not_a_knot(x)
+    a = np.zeros((x.size, x.size))
+    for k, xk in enumerate(x):
+        i, b = basis(knots, xk, xp=np)
+        a[k, i - 3 : i + 1] = b
+    return a

@@ -1,0 +1,95 @@
+"""The scaling group: one collision in SI units as its dimensionless problem (docs: equations.md,
+"Scaling").
+
+With K the stiffness, C the damping coefficient and α, β, γ the exponents of a model
+F = -K δ^α - C δ^β sign(v)|v|^γ, the length, time and force scales
+
+    D = (m*·v0²/K)^(1/(1+α)),   T = D/v0,   F₀ = m*·v0²/D
+
+turn m*·δ'' = F into ξ'' = -(ξ^α + Λ·ξ^β·sign(u)|u|^γ) with ξ = δ/D, u = ξ' = v/v0 and the one
+group Λ = C·D^(1+β)·v0^(γ-2)/m*. Every collision of a batch then takes about the same number of
+steps, and absolute tolerances mean the same thing for a steel bead and a nylon one. This module
+is the one place these are computed: by the ODE path, the master curves, their inverse and the
+calibration's starting point.
+"""
+
+import equinox as eqx
+import jax.numpy as jnp
+from jaxtyping import Array, ArrayLike, Bool, Float
+
+from ._physics.contact import Contact
+from ._physics.models import AbstractForceModel
+
+
+class Scale(eqx.Module):
+    """One collision's dimensionless group and scales (see the module docstring).
+
+    **Fields:**
+
+    - `alpha`, `beta`, `gamma`: the exponents, dimensionless (Python floats where the model fixes them).
+    - `lam`: Λ, dimensionless.
+    - `length`: D, in m; `time`: T = D/v0, in s; `force`: F₀ = m*·v0²/D, in N;
+        `momentum`: m*·v0, in N s.
+    - `valid`: False where a (traced, so unchecked) input is out of its domain: v0, m*, K or an
+        exponent not finite and positive, or the damping negative. The group is then that of a
+        harmless elastic problem, so that the element costs no more than any other and its
+        derivatives stay finite; the results are reported as NaN.
+    """
+
+    alpha: ArrayLike
+    beta: ArrayLike
+    gamma: ArrayLike
+    lam: Float[Array, ""]
+    length: Float[Array, ""]
+    time: Float[Array, ""]
+    force: Float[Array, ""]
+    momentum: Float[Array, ""]
+    valid: Bool[Array, ""]
+
+
+def scale(model: AbstractForceModel, contact: Contact, v0) -> Scale:
+    """The [`Scale`][jaxcontact.Scale] of one collision.
+
+    **Arguments:**
+
+    - `model`: the force model (SI units).
+    - `contact`: the [`Contact`][jaxcontact.Contact] (m* in kg, R* in m, E* in Pa).
+    - `v0`: the impact velocity, in m/s (a scalar; `jax.vmap` for many).
+
+    **Returns:**
+
+    The `Scale`: Λ, D in m, T in s, F₀ in N, m*·v0 in N s, and whether the inputs were valid.
+    """
+    alpha, beta, gamma = model.exponents()
+    stiffness = model.stiffness(contact)
+    damping = model.damping_coefficient(contact)
+    mass = contact.mass
+    positive = lambda x: jnp.isfinite(x) & (x > 0)  # noqa: E731
+    valid = positive(v0) & positive(mass) & positive(stiffness) & positive(alpha) & positive(gamma)
+    valid = valid & jnp.isfinite(beta) & (beta >= 0) & jnp.isfinite(damping) & (damping >= 0)
+    # Out-of-domain values are swapped out before use (not after), so that no NaN reaches a
+    # derivative of the valid elements. Python-number exponents stay static (`power`'s fast paths).
+
+    def safe(x, fill):
+        return x if isinstance(x, (int, float)) else jnp.where(valid, x, fill)
+
+    alpha, beta, gamma = safe(alpha, 1.5), safe(beta, 1.0), safe(gamma, 1.0)
+    v0, mass, stiffness, damping = safe(v0, 1.0), safe(mass, 1.0), safe(stiffness, 1.0), safe(damping, 0.0)
+    length = (mass * v0**2 / stiffness) ** (1.0 / (1.0 + alpha))
+    lam = damping * length ** (1.0 + beta) * v0 ** (gamma - 2.0) / mass
+    return Scale(alpha, beta, gamma, lam, length, length / v0, mass * v0**2 / length, mass * v0, valid)
+
+
+def lam_per_damping(model: AbstractForceModel, contact: Contact, v0) -> Array:
+    """Λ/C at impact velocity `v0` (m/s): D^(1+β)·v0^(γ-2)/m*, in (N m^-β (m/s)^-γ)^-1. Λ is
+    proportional to C, so C = Λ / this (the inverse of a master curve, a starting point)."""
+    alpha, beta, gamma = model.exponents()
+    length = (contact.mass * v0**2 / model.stiffness(contact)) ** (1.0 / (1.0 + alpha))
+    return length ** (1.0 + beta) * v0 ** (gamma - 2.0) / contact.mass
+
+
+def elastic_max_overlap(contact: Contact, v0, stiffness=None):
+    """Hertz's maximum overlap (5·m*·v0²/(4K))^(2/5), in m, for v0 in m/s (K in N m^-3/2; default
+    Hertz's 4/3·E*·√R*). An upper bound on the maximum overlap of every dissipative Hertz-based model."""
+    stiffness = contact.hertz_stiffness if stiffness is None else stiffness
+    return (5.0 * contact.mass * jnp.asarray(v0) ** 2 / (4.0 * stiffness)) ** 0.4

@@ -1,0 +1,90 @@
+"""A collision's outcome in SI units (`Collision`), its time series (`Trajectory`), and the one
+assembly of a `Collision` from dimensionless results, for the ODE path and the master path alike."""
+
+import equinox as eqx
+import jax.numpy as jnp
+from jaxtyping import Array, Bool, Float, Int
+
+from .._scaling import Scale
+from .problem import ScaledCollision
+
+
+class Collision(eqx.Module):
+    """The outcome of one normal collision per impact velocity. Every field has the shape of `v0`.
+
+    **Fields:**
+
+    - `restitution`: e = -v_end/v0, dimensionless, with v_end the overlap rate when δ returns to 0.
+        0 where `separated` is False. Within [0, 1] always: the models only dissipate, and values
+        the integration error would take outside (by about 1e-7 at the defaults, for nearly
+        elastic or barely separating collisions) are clipped to it.
+    - `restitution_no_attraction`: -v/v0 at the instant the force first turns attractive, the
+        convention of DEM codes that end the contact there. Equal to `restitution` when the force
+        never turns attractive.
+    - `contact_time`: the time from first touch until δ is back at 0, in s. Where `separated` is
+        False, the time simulated before the budget ran out (a lower bound).
+    - `repulsive_time`: the time until the force first turns attractive, in s; equal to
+        `contact_time` when it never does.
+    - `max_overlap`: the largest overlap δ_max, in m.
+    - `max_force`: the largest repulsive force magnitude (the first peak of |F| during
+        compression), in N.
+    - `impulse_repulsive`, `impulse_attractive`: |∫F dt| over the repulsive and the attractive
+        phases (the paper's eqs. 23-24), in N s, both ≥ 0. By Newton's second law they are m*
+        times the velocity change over each phase; `impulse_repulsive - impulse_attractive`
+        = m*·v0·(1 + e).
+    - `separated`: whether δ returned to 0 within the budget (`max_steps` per phase and
+        `max_scaled_time`) with a rebound speed the solve resolves: one below 100·atol·v0 counts
+        as not separated. (An over-damped overlap that creeps towards 0 without reaching it
+        crosses 0 numerically once it is below atol, at a speed of the order of the error.)
+    - `num_steps`: the number of accepted solver steps, all phases together.
+    """
+
+    restitution: Float[Array, "*batch"]
+    restitution_no_attraction: Float[Array, "*batch"]
+    contact_time: Float[Array, "*batch"]
+    repulsive_time: Float[Array, "*batch"]
+    max_overlap: Float[Array, "*batch"]
+    max_force: Float[Array, "*batch"]
+    impulse_repulsive: Float[Array, "*batch"]
+    impulse_attractive: Float[Array, "*batch"]
+    separated: Bool[Array, "*batch"]
+    num_steps: Int[Array, "*batch"]
+
+
+class Trajectory(eqx.Module):
+    """Time series of one collision per impact velocity, on `n` evenly spaced times from first touch
+    to separation (or to the end of the budget). Every field has shape `v0.shape + (n,)`.
+
+    **Fields:**
+
+    - `t`: time, in s.
+    - `overlap`: δ, in m.
+    - `velocity`: the overlap rate v = dδ/dt, in m/s.
+    - `force`: the normal force F on the overlap coordinate, in N (negative = repulsive).
+    """
+
+    t: Float[Array, "*batch n"]
+    overlap: Float[Array, "*batch n"]
+    velocity: Float[Array, "*batch n"]
+    force: Float[Array, "*batch n"]
+
+
+def assemble(scale: Scale, s: ScaledCollision, inside=True) -> Collision:
+    """The [`Collision`][jaxcontact.Collision] in SI units from its dimensionless outcome `s`: times
+    in T, the overlap in D, the force in m*·v0²/D and impulses in m*·v0 (`scale`). Every float
+    field is NaN, and `separated` False, where the inputs were invalid (`scale.valid`) or a
+    master table does not cover them (`inside` False)."""
+    ok = scale.valid & inside
+    nan = lambda x: jnp.where(ok, x, jnp.nan)  # noqa: E731
+    return Collision(
+        restitution=nan(s.restitution),
+        restitution_no_attraction=nan(s.restitution_no_attraction),
+        contact_time=nan(scale.time * s.contact_time),
+        repulsive_time=nan(scale.time * s.repulsive_time),
+        max_overlap=nan(scale.length * s.max_overlap),
+        max_force=nan(scale.force * s.max_force),
+        impulse_repulsive=nan(scale.momentum * s.impulse_repulsive),
+        impulse_attractive=nan(scale.momentum * s.impulse_attractive),
+        separated=s.separated & ok,
+        num_steps=s.num_steps,
+    )

@@ -1,0 +1,62 @@
+"""Files: writing outputs whole or not at all, the one CSV writer, and the bundled data."""
+
+import csv
+import importlib.resources
+import os
+import pathlib
+import tempfile
+
+import numpy as np
+
+
+def write_atomic(path: pathlib.Path, write, binary: bool = False) -> None:
+    """Write `path` through a temporary sibling and a rename, so that an interrupted run never
+    leaves a half-written file. `write(f)` gets the open temporary file (text, UTF-8, or binary
+    when `binary`)."""
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException:
+        pathlib.Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_csv(path, columns: dict, comments=(), number=None) -> pathlib.Path:
+    """Write `columns` (`{header: 1-D values}`, equal lengths) to the CSV file `path`, atomically,
+    after `comments` as `# ` lines (a string is split into lines). Floats are written with
+    `number` (default `repr`, which round-trips exactly). Returns the path."""
+    if isinstance(comments, str):
+        comments = comments.splitlines()
+    names = list(columns)
+    values = [np.asarray(columns[k]).reshape(-1).tolist() for k in names]
+    number = repr if number is None else number
+    cell = lambda x: number(x) if isinstance(x, float) else x  # noqa: E731
+
+    def write(f):
+        for line in comments:
+            f.write(f"# {line}\n")
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(names)
+        w.writerows([cell(x) for x in row] for row in zip(*values, strict=True))
+
+    write_atomic(pathlib.Path(path), write)
+    return pathlib.Path(path)
+
+
+def data_file(name: str):
+    """A file bundled in `jaxcontact/data/` (read with `importlib.resources`)."""
+    packaged = importlib.resources.files("jaxcontact").joinpath("data", name)
+    if not packaged.is_file():
+        raise FileNotFoundError(f"jaxcontact's bundled data file {name!r} is missing from the installation")
+    return packaged
+
+
+def read_table(name: str) -> list[dict[str, str]]:
+    """The rows of a bundled CSV file as dicts, its `#` comment lines skipped."""
+    with data_file(name).open("r", encoding="utf-8") as f:
+        lines = [line for line in f if not line.startswith("#")]
+    return list(csv.DictReader(lines))
