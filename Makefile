@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP_RUN := $(VENV)/.installed-run
 STAMP_TEST := $(VENV)/.installed-test
 
-.PHONY: demo test bench lint format clean
+.PHONY: demo test test-fast bench lint format clean docs
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -31,8 +31,17 @@ lint: $(STAMP_TEST)
 SLOW_FIRST := tests/test_notebooks.py tests/test_calibrate.py tests/test_reproduce.py tests/test_calibrate_optax.py tests/test_batching.py tests/test_bad_input.py tests/test_gradients.py tests/test_properties.py tests/test_master.py
 TESTS := $(SLOW_FIRST) $(filter-out $(SLOW_FIRST),$(sort $(wildcard tests/test_*.py)))
 
-test: $(STAMP_TEST) lint
+test: $(STAMP_TEST) lint docs
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile $(TESTS)
+
+# The inner loop (under 3 minutes on 2 cores): the unit tests, without the notebooks, the full
+# reproduction, the slow calibration batches and the tests that start subprocesses.
+FAST := tests/test_layers.py tests/test_api.py tests/test_closed_forms.py tests/test_master.py \
+	tests/test_root.py tests/test_files.py tests/test_restitution_data.py tests/test_derivatives.py \
+	tests/test_convergence.py tests/test_calibration_io.py
+
+test-fast: $(STAMP_TEST)
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not slow and not subprocess" $(FAST)
 
 # Benchmarks: scripts that print their figures and append them to benchmarks/RESULTS.md.
 bench: $(STAMP_TEST)
@@ -41,6 +50,10 @@ bench: $(STAMP_TEST)
 	$(BIN)/python benchmarks/physical_range_sweep.py
 	$(BIN)/python benchmarks/master_timing.py
 	$(BIN)/python benchmarks/compile_timing.py
+
+# The documentation site (mkdocs.yml), built strictly: any warning fails it.
+docs: $(STAMP_TEST)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir out/site
 
 format: $(STAMP_TEST)
 	$(BIN)/ruff format .

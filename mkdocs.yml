@@ -39,6 +39,12 @@ theme:
 
 hooks:
   - docs/_hooks/notebooks.py
+  - docs/_hooks/api_coverage.py
+
+watch:
+  - jaxcontact
+  - notebooks
+  - benchmarks/RESULTS.md
 
 plugins:
   - search
@@ -80,6 +86,8 @@ markdown_extensions:
   - tables
   - toc:
       permalink: true
+  - pymdownx.betterem:  # m*, R*, E*, v_end: no emphasis inside words
+      smart_enable: all
   - pymdownx.details
   - pymdownx.superfences
   - pymdownx.highlight:
@@ -88,7 +96,7 @@ markdown_extensions:
   - pymdownx.arithmatex:
       generic: true
   - pymdownx.snippets:
-      base_path: [docs]
+      base_path: [.]  # the repository root: docs/bad_input.md, benchmarks/RESULTS.md
       check_paths: true
 
 extra_javascript:
@@ -106,9 +114,12 @@ nav:
   - Reproducing the paper: reproduce.md
   - The command line: cli.md
   - Reliability: reliability.md
-  - Benchmarks: benchmarks.md
+  - Benchmarks:
+      - Summary: benchmarks.md
+      - The full log: benchmarks-log.md
   - Equations: equations.md
   - Notebooks:
+      - Overview: notebooks.md
       - notebooks/restitution_curves.ipynb
       - notebooks/calibration.ipynb
       - notebooks/model_comparison.ipynb

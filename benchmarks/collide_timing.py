@@ -36,8 +36,6 @@ import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
 import jaxcontact as jc  # noqa: E402
-from jaxcontact._collide import _scale  # noqa: E402
-from jaxcontact._root import SafeNewton  # noqa: E402
 
 N = 10_000
 N_SCIPY = 300
@@ -80,13 +78,17 @@ def _floor(model, contact, rtol):
     restitution only (no phases, so no peak force, repulsive time or impulses)."""
 
     def one(v):
-        problem, _, _, _ = _scale(model, contact, v)
+        s = jc.scale(model, contact, v)
+        problem = jc.Scaled(s.alpha, s.beta, s.gamma, s.lam)
+
+        def field(t, y, args):
+            return jnp.stack([y[1], -problem.force_at_overlap(y[0], y[1])])
 
         def cond(t, y, args, **kwargs):
             return y[0]
 
         sol = diffrax.diffeqsolve(
-            diffrax.ODETerm(problem.vector_field),
+            diffrax.ODETerm(field),
             diffrax.Dopri5(),
             0.0,
             1e3,
@@ -94,7 +96,7 @@ def _floor(model, contact, rtol):
             jnp.array([0.0, 1.0]),
             saveat=diffrax.SaveAt(t1=True),
             stepsize_controller=diffrax.PIDController(rtol=rtol, atol=rtol * 1e-2),
-            event=diffrax.Event(cond, SafeNewton(rtol=1e-12, atol=1e-12), direction=False),
+            event=diffrax.Event(cond, jc.SafeNewton(rtol=1e-12, atol=1e-12), direction=False),
             max_steps=512,
             throw=False,
         )
@@ -117,7 +119,7 @@ def main():
     per = steady / N * 1e6
     err = float(np.max(np.abs(np.asarray(out.restitution) - tight)))
     steps = np.asarray(out.num_steps)
-    say(f"1. collide, 10^4 velocities, defaults (rtol 1e-8, chunks of {jc._collide.AUTO_CHUNK}):")
+    say(f"1. collide, 10^4 velocities, defaults (rtol 1e-8, chunks of {128}):")
     say(f"   first call {first:.2f} s (compile ≈ {first - steady:.2f} s)")
     say(f"   steady state, median of {REPEATS}: {steady:.3f} s = {per:.1f} µs per collision")
     say(

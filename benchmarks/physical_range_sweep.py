@@ -7,7 +7,7 @@ Each row draws a sphere on a wall and one force model:
   kg/m³ (m* = ρ·4/3·π·R³);
 - the non-Newtonian dashpot (40% of rows): μ log-uniform in [1, 1e9], n uniform in [0.1, 2.5];
 - Kuwabara-Kono, Tsuji, Lee-Herrmann and the linear spring-dashpot (15% each): the damping C set
-  from a dimensionless damping Λ (EQUATIONS.md, "Scaling") log-uniform in [1e-4, 1e2], which
+  from a dimensionless damping Λ (docs/equations.md, "Scaling") log-uniform in [1e-4, 1e2], which
   reaches far into the over-damped range, where δ need not return to 0 in finite time.
 
 All rows run as `PowerLaw` models in batched calls (`jax.lax.map` over vmapped chunks). Checked for
@@ -141,7 +141,7 @@ def check(rows, kinds, out):
 
 
 def scaled_group(rows):
-    """Λ = C·D^(1+β)·v0^(γ-2)/m* of each row, D = (m*·v0²/K)^(1/(1+α)) (EQUATIONS.md, "Scaling")."""
+    """Λ = C·D^(1+β)·v0^(γ-2)/m* of each row, D = (m*·v0²/K)^(1/(1+α)) (docs/equations.md, "Scaling")."""
     length = (rows["mass"] * rows["v0"] ** 2 / rows["stiffness"]) ** (1.0 / (1.0 + rows["alpha"]))
     return (
         rows["damping"] * length ** (1.0 + rows["beta"]) * rows["v0"] ** (rows["gamma"] - 2.0) / rows["mass"]

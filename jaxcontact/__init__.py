@@ -27,7 +27,12 @@ from ._inference.calibrate import (
 )
 from ._inference.calibration import Calibration as Calibration
 from ._inference.compare import compare_models as compare_models, ModelComparison as ModelComparison
-from ._inference.identifiability import Identifiability as Identifiability, identifiability as identifiability
+from ._inference.identifiability import (
+    design_grid as design_grid,
+    DesignGrid as DesignGrid,
+    Identifiability as Identifiability,
+    identifiability as identifiability,
+)
 from ._master.build import build_tables as build_tables
 from ._master.inverse import (
     damping_for_restitution as damping_for_restitution,
@@ -64,7 +69,7 @@ from ._physics.paper import (
     particle_wall_parameters as particle_wall_parameters,
     TableParameters as TableParameters,
 )
-from ._scaling import elastic_max_overlap as elastic_max_overlap, scale as scale, Scale as Scale
+from ._scaling import elastic_max_overlap as elastic_max_overlap, Scale as Scale, scale as scale
 from ._solve.batching import batch_mesh as batch_mesh
 from ._solve.options import SolverOptions as SolverOptions
 from ._solve.phases import solve_scaled as solve_scaled

@@ -84,9 +84,11 @@ def collide(
         `jax.jacfwd`/`jax.grad` it raises `ValueError`; differentiate without `mesh`.
     - `method`: `"ode"` (the default) solves the contact ODE. `"master"` interpolates the
         model's tabulated master curve (`data/master_tables.npz`, see [`load_tables`][]): the same
-        fields, to 1e-6 in restitution, a thousand times faster and smooth to differentiate, for
+        fields, to 1e-6 in restitution, faster (63x the ODE path for 10^5 velocities on a 2-core
+        CPU, `benchmarks/master_timing.py`) and smooth to differentiate, for
         the non-Newtonian dashpot, Kuwabara-Kono, Tsuji, Lee-Herrmann and the linear
-        spring-dashpot, inside the tables' range of Λ (and n). Outside it nothing is
+        spring-dashpot, and any model with their exponents (a `PowerLaw`, say: tables are found
+        by exponents), inside the tables' range of Λ (and n). Outside it nothing is
         extrapolated: concrete inputs raise `ValueError`, traced ones give NaN with
         `separated=False`. `num_steps` is 0; `chunk_size`, `mesh` and solver options do not apply.
     - `**solver_options`: fields of [`SolverOptions`][] (`rtol`, `atol`, `solver`,

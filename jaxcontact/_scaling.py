@@ -1,4 +1,4 @@
-"""The scaling group: one collision in SI units as its dimensionless problem (docs: equations.md,
+"""The scaling group: one collision in SI units as its dimensionless problem (docs/equations.md,
 "Scaling").
 
 With K the stiffness, C the damping coefficient and α, β, γ the exponents of a model

@@ -4,13 +4,13 @@ float32, and the bundled data."""
 import subprocess
 import sys
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
 import jaxcontact as jc
-from jaxcontact import _collide
 
 V = jnp.array([0.5, 1.0, 1.5, 2.5])
 
@@ -60,13 +60,42 @@ def test_results_do_not_depend_on_the_batch(contact):
     np.testing.assert_allclose(together.restitution, alone, rtol=1e-11)
 
 
+def _compiles(fn) -> int:
+    """How many XLA compilations `fn()` triggers (JAX's public monitoring events)."""
+    events = []
+
+    def listen(event, duration, **kwargs):
+        if event == "/jax/core/compile/backend_compile_duration":
+            events.append(event)
+
+    jax.monitoring.register_event_duration_secs_listener(listen)
+    try:
+        fn()
+    finally:
+        jax.monitoring.unregister_event_duration_listener(listen)
+    return len(events)
+
+
 def test_no_recompile_for_new_values(contact):
+    """New values of the same shapes, even as Python floats, reuse the compilation: eagerly, and
+    inside the user's own jit (traced once, `eqx.debug.assert_max_traces`)."""
     model = jc.NonNewtonianDashpot(1.74e5, 1.48)
     jc.collide(model, contact, V)
-    size = _collide._collide_flat._cached._cache_size()
-    for mu, n in [(2e5, 1.2), (3e4, 0.5)]:
-        jc.collide(jc.NonNewtonianDashpot(mu, n), jc.Contact(2e-3, 3e-3, 5e10), V * 1.1)
-    assert _collide._collide_flat._cached._cache_size() == size
+
+    faster = V * 1.1
+    others = [
+        (jc.NonNewtonianDashpot(mu, n), jc.Contact(2e-3, 3e-3, 5e10)) for mu, n in [(2e5, 1.2), (3e4, 0.5)]
+    ]
+    assert _compiles(lambda: [jc.collide(m, c, faster) for m, c in others]) == 0
+
+    @eqx.filter_jit
+    @eqx.debug.assert_max_traces(max_traces=1)
+    def restitution(model, contact, v0):
+        return jc.collide(model, contact, v0).restitution
+
+    for mu, n in [(1.74e5, 1.48), (2e5, 1.2), (3e4, 0.5)]:
+        model = jc.NonNewtonianDashpot(jnp.asarray(mu), jnp.asarray(n))
+        restitution(model, jax.tree.map(jnp.asarray, contact), V)
 
 
 FLOAT32 = """
@@ -80,6 +109,7 @@ print(json.dumps({k: [float(x) for x in getattr(out, k)] for k in fields}))
 """
 
 
+@pytest.mark.subprocess
 def test_float32_within_documented_accuracy(contact):
     """A user who leaves JAX in its default float32: the same call, in a fresh process."""
     import json
@@ -113,9 +143,24 @@ def test_bundled_tables(materials):
     assert (pair["BR"].mu, pair["BR"].n, pair["LE"].v_min) == (2.75e6, 0.96, None)
 
 
+def test_friendly_lookups(materials):
+    assert materials["ss"] is materials["SS"] and "lcs" in materials
+    assert jc.particle_wall_parameters()["pp"].abbr == "PP"
+    assert jc.particle_particle_parameters()["le"].abbr == "LE"
+    with pytest.raises(KeyError, match="unknown material 'steel'; known: SS, LCS, BR"):
+        materials["steel"]
+    with pytest.raises(KeyError, match="known: .*PP"):
+        jc.particle_wall_parameters()["XX"]
+
+
+@pytest.mark.subprocess
 def test_import_changes_no_global_setting():
     code = (
-        "import jax; before = jax.config.jax_enable_x64; import jaxcontact; "
-        "assert jax.config.jax_enable_x64 == before"
+        "import sys, jax, matplotlib; before = jax.config.jax_enable_x64; "
+        "backend = dict.__getitem__(matplotlib.rcParams, 'backend'); "
+        "import jaxcontact, jaxcontact._apps.figures; "
+        "assert jax.config.jax_enable_x64 == before; "
+        "assert dict.__getitem__(matplotlib.rcParams, 'backend') == backend; "
+        "assert 'matplotlib.pyplot' not in sys.modules"
     )
     subprocess.run([sys.executable, "-c", code], check=True)

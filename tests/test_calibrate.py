@@ -9,7 +9,6 @@ import pytest
 
 from helpers import check_recovery, TIGHT, V0
 import jaxcontact as jc
-from jaxcontact import _calibrate
 
 
 def test_recovers_table3_from_noise_free_generated_data(table3):
@@ -157,16 +156,27 @@ def test_batch_rejects_mixed_model_classes(materials):
         )
 
 
-def test_power_law_index_outside_its_domain_is_invalid(materials):
-    """A long trial step can carry n out of (0, 5]; the fit then reports status 4 instead of
-    failing to build the model (see `_fit_one`)."""
+def test_models_carry_their_free_parameters(materials):
+    """What calibrate fits, and how a model rebuilds itself, live on the model classes."""
     contact = jc.Contact.sphere_wall(materials["SS"], materials["SS"])
-    _, family = _calibrate._encode(jc.NonNewtonianDashpot(1e5, 1.0), contact, jnp.float64)
-    valid = [bool(family.valid(jnp.array([11.0, n]))) for n in (-0.26, 0.0, 0.5, 5.0, 5.5)]
-    assert valid == [False, False, True, True, False]
-    _, dashpot = _calibrate._encode(jc.KuwabaraKono(1.0), contact, jnp.float64)
-    assert bool(dashpot.valid(jnp.array([0.0])))
-    assert "valid range" in _calibrate._STATUS[4]
+    assert jc.NonNewtonianDashpot.free_parameters == ("log_mu", "n")
+    assert jc.NonNewtonianDashpot.gamma_max == 5.0 and jc.PowerLaw.gamma_max == np.inf
+    assert jc.KuwabaraKono.free_parameters == jc.LinearSpringDashpot.free_parameters == ("log_damping",)
+    assert jc.PowerLaw.free_parameters == ("log_damping", "gamma") and jc.Hertz.free_parameters == ()
+    nn = jc.NonNewtonianDashpot(2.0e5, 1.3)
+    c = float(nn.damping_coefficient(contact))
+    assert c == pytest.approx(4 * np.pi * 2.0e5, rel=1e-15)
+    back = nn.with_damping(c)
+    assert (float(back.mu), float(back.n)) == (pytest.approx(2.0e5, rel=1e-15), 1.3)
+    assert float(jc.NonNewtonianDashpot.from_damping(c, gamma=0.7).mu) == pytest.approx(2.0e5, rel=1e-15)
+    lsd = jc.LinearSpringDashpot(3e6, 2.0).with_damping(5.0)
+    assert (lsd.stiffness_, lsd.damping) == (3e6, 5.0)
+    with pytest.raises(ValueError, match="no damping parameters"):
+        jc.calibrate(jc.Hertz(), contact, [1.0, 2.0], [0.9, 0.8])
+    # The PowerLaw form is the same force.
+    pl = nn.as_power_law(contact)
+    d, v = jnp.array([1e-6, 3e-6]), jnp.array([0.5, -0.2])
+    np.testing.assert_allclose(pl.force(d, v, contact), nn.force(d, v, contact), rtol=1e-14)
 
 
 def test_robust_to_far_starts_outliers_and_unfittable_data(table3):

@@ -2,6 +2,7 @@
 
 import math
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -85,10 +86,7 @@ def test_momentum(wall_contact, materials):
         ]
         for named in models:
             # As a PowerLaw with array exponents: the same dynamics, and one compilation for all.
-            alpha, beta, gamma = (jnp.asarray(x, float) for x in named.exponents())
-            model = jc.PowerLaw(
-                alpha, beta, gamma, named.damping_coefficient(contact), named.stiffness(contact)
-            )
+            model = jax.tree.map(lambda x: jnp.asarray(x, float), named.as_power_law(contact))
             out = jc.collide(model, contact, VELOCITIES, **TIGHT)
             assert np.all(out.separated)
             # Quadrature of the force along the trajectory, by Simpson's rule on a fine grid.
@@ -99,7 +97,10 @@ def test_momentum(wall_contact, materials):
             net = out.impulse_repulsive - out.impulse_attractive
             # Simpson is only O(h^1.25) accurate where F ~ t^(1/4) (Tsuji) at first touch.
             np.testing.assert_allclose(-simpson, net, rtol=2e-5)
-            np.testing.assert_allclose(
-                net, float(contact.mass) * VELOCITIES * (1 + out.restitution), rtol=1e-9
-            )
+            # Each phase on its own: the repulsive and attractive parts of the force, by the
+            # trapezoidal rule (the kink where F changes sign costs O(h²) of the larger part).
+            repulsive = -np.trapezoid(np.minimum(f, 0.0), t, axis=1)
+            attractive = np.trapezoid(np.maximum(f, 0.0), t, axis=1)
+            np.testing.assert_allclose(out.impulse_repulsive, repulsive, rtol=2e-5)
+            np.testing.assert_allclose(out.impulse_attractive, attractive, atol=2e-5 * repulsive.max())
             assert np.all(out.impulse_attractive >= 0) and np.all(out.impulse_repulsive > 0)

@@ -1,8 +1,8 @@
-"""Output files are written whole or not at all (`jaxcontact._files.write_atomic`)."""
+"""Output files are written whole or not at all (`jaxcontact._util.files.write_atomic`)."""
 
 import pytest
 
-from jaxcontact._files import write_atomic
+from jaxcontact._util.files import write_atomic
 
 
 def test_an_interrupted_write_leaves_no_file_and_keeps_the_old_one(tmp_path):

@@ -17,11 +17,10 @@ def test_wheel_ships_the_tables(tmp_path):
     (wheel,) = wheel_dir.glob("jaxcontact-*.whl")
     subprocess.run([*pip, "install", "--no-deps", "--target", str(site), str(wheel)], check=True)
     code = (
-        "import jaxcontact as jc, jaxcontact._materials as m; "
-        "assert m._data_file('table3_particle_wall.csv').is_file(); "
+        "import jaxcontact as jc; "
         "assert 'site' in jc.__file__ and len(jc.materials()) == 11; "
         "assert len(jc.particle_wall_parameters()) == 12; "
-        "assert m._data_file('assumed_properties.csv').is_file(); "
+        "assert len(jc.load_tables()) == 5; "
         "assert 'PP' in jc.assumed_materials('particle/wall'); "
         "print(len(jc.particle_particle_parameters()))"
     )

@@ -77,7 +77,7 @@ def test_invariants_hold_and_results_do_not_depend_on_the_batch(drawn):
 @SETTINGS
 @given(rows_strategy, st.floats(-2.0, 2.0), st.floats(-3.0, 3.0))
 def test_scaling_law(drawn, log_q, log_s):
-    """v0 → q·v0, K → s·q²·K, m* → s·m*, C → s·q^(2-γ)·C keep D and Λ (EQUATIONS.md, "Scaling"):
+    """v0 → q·v0, K → s·q²·K, m* → s·m*, C → s·q^(2-γ)·C keep D and Λ (docs/equations.md, "Scaling"):
     the same restitution, and times divided by q."""
     rows = _rows(drawn)
     q, s = 10.0**log_q, 10.0**log_s

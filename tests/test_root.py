@@ -5,7 +5,7 @@ import numpy as np
 import optimistix as optx
 import pytest
 
-from jaxcontact._root import SafeNewton
+from jaxcontact import SafeNewton
 
 
 @pytest.mark.parametrize(

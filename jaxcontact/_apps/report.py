@@ -1,5 +1,5 @@
 """The reproduction report: `report.md` (figures linked) and a self-contained `report.html` (figures
-embedded), written from a [`Reproduction`][] by `jaxcontact reproduce`."""
+embedded), written from a [`Reproduction`][jaxcontact.Reproduction] by `jaxcontact reproduce`."""
 
 import base64
 import html
@@ -113,7 +113,17 @@ def _html(result, stand_ins) -> str:
 
 
 def write_reports(result, stand_ins) -> tuple[pathlib.Path, pathlib.Path]:
-    """Write `report.md` and `report.html` into `result.out`; returns their paths."""
+    """Write `report.md` and `report.html` into `result.out`.
+
+    **Arguments:**
+
+    - `result`: a [`Reproduction`][jaxcontact.Reproduction].
+    - `stand_ins`: the rows of the stand-in table (model, dataset, damping, converged, RMS), as text.
+
+    **Returns:**
+
+    The two paths.
+    """
     md, page = result.out / "report.md", result.out / "report.html"
     write_atomic(md, lambda f: f.write(_markdown(result, stand_ins)))
     write_atomic(page, lambda f: f.write(_html(result, stand_ins)))

@@ -9,11 +9,11 @@ simulated terminal velocity v_end,i = -e_sim,i·v0_i is compared with the measur
 with s_i = v0_i·σ_i when restitution errors σ_i are given (so r_i = (e_sim,i - e_i)/σ_i and the loss
 is a χ²), and s_i = 1 m/s otherwise (the paper's unweighted misfit, in m²/s²).
 
-Every model is fitted internally as the [`PowerLaw`][jaxcontact.PowerLaw] family with traced exponents, so that one
-compilation serves every model with the same number of free parameters (Kuwabara-Kono, Tsuji,
-Lee-Herrmann and the linear spring-dashpot share one; the non-Newtonian dashpot has its own).
+Every model is fitted internally as the [`PowerLaw`][jaxcontact.PowerLaw] family with traced
+exponents, so that one compilation serves every model with the same number of free parameters
+(Kuwabara-Kono, Tsuji, Lee-Herrmann and the linear spring-dashpot share one; the non-Newtonian
+dashpot has its own).
 """
-
 
 from collections.abc import Callable, Sequence
 import math
@@ -35,7 +35,6 @@ from .._util.arrays import cast, pad
 from .._util.validation import check_restitution_data
 from .calibration import Calibration
 from .fitting import Config, Data, decode, Family, fit_batch, free_parameters
-
 
 _DEFAULT_OPTIMIZER = None
 
@@ -86,7 +85,9 @@ def calibrate_batch(
 
     A [`Calibration`][] whose fields carry a leading axis of the number of datasets.
     """
-    config = _config(method, optimizer, steps, tol, gradients, progress, dtype, sigma is not None, solver_options)
+    config = _config(
+        method, optimizer, steps, tol, gradients, progress, dtype, sigma is not None, solver_options
+    )
     _check_batching_arguments(mesh, solver_options, optimizer, method)
     models, contacts, checked = _datasets(models, contacts, v0, restitution, sigma)
     dtype = jnp.result_type(float) if dtype is None else dtype
@@ -182,7 +183,9 @@ def _datasets(models, contacts, v0, restitution, sigma):
             raise TypeError(f"each contact must be a jaxcontact.Contact, got {type(c).__name__}")
     free_parameters(models[0])
     checked = [
-        check_restitution_data(v, e, None if sigma is None else sigma[i], "" if count == 1 else f" (dataset {i})")
+        check_restitution_data(
+            v, e, None if sigma is None else sigma[i], "" if count == 1 else f" (dataset {i})"
+        )
         for i, (v, e) in enumerate(zip(v0, restitution, strict=True))
     ]
     return models, contacts, checked
@@ -276,7 +279,7 @@ def starting_model(
     model_class: type, contact: Contact, v0: ArrayLike, restitution: ArrayLike, n: float = 1.0
 ) -> AbstractForceModel:
     """A data-driven starting point for [`calibrate`][]: the model whose dimensionless damping
-    group Λ (docs: equations.md, "Scaling") equals that of the Tsuji model with the data's median
+    group Λ (docs/equations.md, "Scaling") equals that of the Tsuji model with the data's median
     restitution, at the median velocity. Exact for Tsuji; within a factor of a few for the others.
 
     **Arguments:**

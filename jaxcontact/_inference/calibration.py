@@ -1,5 +1,8 @@
 """`Calibration`: the result of a fit, with its data, statistics and diagnosis."""
 
+import dataclasses
+import math
+
 import equinox as eqx
 import jax.numpy as jnp
 import jax.tree_util as jtu
@@ -8,13 +11,76 @@ import numpy as np
 
 from .._collide import collide
 from .._physics.contact import Contact
-from .._physics.models import AbstractForceModel
+from .._physics.models import (
+    AbstractForceModel,
+    Hertz,
+    KuwabaraKono,
+    LeeHerrmann,
+    LinearSpringDashpot,
+    NonNewtonianDashpot,
+    PowerLaw,
+    Tsuji,
+)
 from .fitting import STATUS
+
+# The model classes `Calibration.from_dict` rebuilds, by name.
+_MODEL_CLASSES = {
+    cls.__name__: cls
+    for cls in (PowerLaw, NonNewtonianDashpot, Hertz, LeeHerrmann, KuwabaraKono, Tsuji, LinearSpringDashpot)
+}
+# The array fields of a Calibration, in `to_dict`'s keys (v0 carries its unit).
+_ARRAYS = {
+    "params": "params",
+    "covariance": "covariance",
+    "loss": "loss",
+    "residuals": "residuals",
+    "v0": "v0_m_s",
+    "restitution": "restitution",
+    "sigma": "sigma",
+    "mask": "mask",
+    "fitted_restitution": "fitted_restitution",
+    "status": "status",
+    "identifiable": "identifiable",
+    "num_steps": "num_steps",
+    "loss_history": "loss_history",
+}
+_CONTACT = {"mass": "mass_kg", "radius": "radius_m", "modulus": "modulus_pa"}
+
+
+def _encode(x):
+    """`x` (a number, an array or `None`) as JSON values: nested lists of numbers, NaN as `None`,
+    ±inf as the strings `"inf"`/`"-inf"`; booleans and integers as they are."""
+    if x is None:
+        return None
+    value = np.asarray(x).tolist()
+
+    def one(v):
+        if isinstance(v, list):
+            return [one(u) for u in v]
+        if isinstance(v, float) and not math.isfinite(v):
+            return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
+        return v
+
+    return one(value)
+
+
+def _decode(value, dtype):
+    """The inverse of `_encode`: a JAX array of `dtype` (`None` as NaN, "inf"/"-inf"/"nan" as such)."""
+
+    def one(v):
+        if isinstance(v, list):
+            return [one(u) for u in v]
+        if v is None:
+            return math.nan
+        return float(v) if isinstance(v, str) else v
+
+    return jnp.asarray(np.asarray(one(value), dtype=dtype))
 
 
 class Calibration(eqx.Module):
-    """The result of [`calibrate`][] (or of [`calibrate_batch`][], whose fields then carry a
-    leading batch axis; index it, `calibration[i]`, for one dataset).
+    """The result of [`calibrate`][jaxcontact.calibrate] (or of
+    [`calibrate_batch`][jaxcontact.calibrate_batch], whose fields then carry a leading batch axis;
+    index it, `calibration[i]`, for one dataset).
 
     **Fields:**
 
@@ -111,6 +177,98 @@ class Calibration(eqx.Module):
         """The fitted model's restitution at impact velocities `v0` (m/s), any shape."""
         self._single()
         return collide(self.model, self.contact, v0, **solver_options).restitution
+
+    def to_dict(self) -> dict:
+        """This (single, unbatched) calibration as a dict of JSON values, which
+        `json.dumps(..., allow_nan=False)` accepts and `Calibration.from_dict` turns back into an
+        equal `Calibration`.
+
+        **Returns:**
+
+        A dict with the keys
+
+        - `model`: the model's class name, e.g. `"NonNewtonianDashpot"`; `model_fields`: its fields
+            by name (SI units; `None` for a field that is `None`).
+        - `contact`: `{"mass_kg", "radius_m", "modulus_pa"}`, the effective m* (kg), R* (m), E* (Pa).
+        - `names`, `method`, and the array fields as (nested) lists: `params`, `covariance`, `loss`,
+            `residuals`, `v0_m_s` (m/s), `restitution`, `sigma` (`None` as a whole where no σ was
+            given), `mask`, `fitted_restitution`, `status`, `identifiable`, `num_steps`,
+            `loss_history`; `dtypes`: the dtype of each of them, by field name.
+        - `parameters`: what `parameters()` gives, for people,
+            `{name: {"value", "standard_error"}}` in SI units; and `converged`, `reason` and
+            `rms_restitution` (the RMS misfit in restitution). These four are derived and
+            `from_dict` ignores them.
+
+        Non-finite numbers are encoded so that the dict is strict JSON: NaN as `None` (`null`), +inf
+        and -inf as the strings `"inf"` and `"-inf"` (a covariance is inf where the parameters are
+        not identifiable; the loss history is NaN after the last iteration).
+        """
+        self._single()
+        out = {
+            "model": type(self.model).__name__,
+            "model_fields": {
+                f.name: _encode(getattr(self.model, f.name)) for f in dataclasses.fields(self.model)
+            },
+            "contact": {key: _encode(getattr(self.contact, name)) for name, key in _CONTACT.items()},
+            "names": list(self.names),
+            "method": self.method,
+            "parameters": {
+                name: {"value": _encode(value), "standard_error": _encode(error)}
+                for name, (value, error) in self.parameters().items()
+            },
+        }
+        out |= {key: _encode(getattr(self, name)) for name, key in _ARRAYS.items()}
+        if np.all(np.isnan(np.asarray(self.sigma))):
+            out["sigma"] = None
+        out["dtypes"] = {name: str(np.asarray(getattr(self, name)).dtype) for name in _ARRAYS}
+        out |= {
+            "converged": bool(self.converged),
+            "reason": self.reason,
+            "rms_restitution": _encode(self.rms),
+        }
+        return out
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Calibration":
+        """The `Calibration` that `to_dict` wrote.
+
+        **Arguments:**
+
+        - `d`: the dict (e.g. read back with `json.load`); keys other than those `to_dict` writes
+            are ignored, and so are its derived ones (`parameters`, `converged`, `reason`,
+            `rms_restitution`).
+
+        **Returns:**
+
+        A single `Calibration` whose arrays equal the original's (values, shapes and dtypes; the
+        model's and the contact's fields in the dtype of `params`).
+
+        **Raises:**
+
+        `ValueError` for an unknown model class or a missing key.
+        """
+        if d.get("model") not in _MODEL_CLASSES:
+            raise ValueError(f"unknown model class {d.get('model')!r}; known: {', '.join(_MODEL_CLASSES)}")
+        model_class = _MODEL_CLASSES[d["model"]]
+        try:
+            dtypes = {name: d["dtypes"][name] for name in _ARRAYS}
+            fields = [d["model_fields"][f.name] for f in dataclasses.fields(model_class)]
+            contact = {name: d["contact"][key] for name, key in _CONTACT.items()}
+            arrays = {name: d[key] for name, key in _ARRAYS.items()}
+            names, method = tuple(d["names"]), d["method"]
+        except KeyError as error:
+            raise ValueError(f"not a Calibration dict: it has no {error.args[0]!r}") from None
+        real = dtypes["params"]
+        if arrays["sigma"] is None:
+            arrays["sigma"] = [None] * len(arrays["v0"])
+        # Fields in declaration order are the classes' __init__ arguments.
+        return cls(
+            model=model_class(*[None if x is None else _decode(x, real) for x in fields]),
+            contact=Contact(**{name: _decode(x, real) for name, x in contact.items()}),
+            names=names,
+            method=method,
+            **{name: _decode(value, dtypes[name]) for name, value in arrays.items()},
+        )
 
     def summary(self) -> str:
         """A few lines for people: parameters ± standard errors, RMS misfit, convergence."""

@@ -8,7 +8,8 @@ master curve (`method="master"`), so a whole map of velocity ranges costs millis
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-from jaxtyping import Array, Float
+from jaxtyping import Array, Bool, Float
+import numpy as np
 
 from .._collide import collide
 from .._physics.contact import Contact
@@ -82,3 +83,49 @@ def identifiability(model: NonNewtonianDashpot, contact: Contact, v0, sigma=0.01
         correlation=corr.reshape(batch),
         condition_number=cond.reshape(batch),
     )
+
+
+class DesignGrid(eqx.Module):
+    """A square grid of measurement designs over (lowest, highest) velocity, for mapping
+    [`identifiability`][jaxcontact.identifiability] (numpy arrays, velocities in m/s).
+
+    **Fields:**
+
+    - `velocities`: the grid, `size` velocities log-spaced from `v_min` to `v_max`, shape `(size,)`;
+        both the lowest (first axis) and the highest (second axis) velocity of a design run over it.
+    - `designs`: shape `(size, size, points)`: `designs[i, j]` holds `points` velocities log-spaced
+        from `velocities[i]` to `velocities[j]`, or, where that is not above `velocities[i]`, to
+        1.0001·`velocities[i]`, so that every design is valid input.
+    - `valid`: shape `(size, size)`: whether design `(i, j)` spans a range, `velocities[j]` >
+        1.01·`velocities[i]`; mask the others (below the diagonal and on it) in a map.
+    """
+
+    velocities: Float[np.ndarray, " size"]
+    designs: Float[np.ndarray, "size size points"]
+    valid: Bool[np.ndarray, "size size"]
+
+
+def design_grid(v_min: float, v_max: float, points: int, size: int = 25) -> DesignGrid:
+    """Every design of `points` log-spaced measurement velocities whose lowest and highest
+    velocity lie on a log-spaced grid from `v_min` to `v_max`: pass `designs` to
+    [`identifiability`][jaxcontact.identifiability] to map its standard errors over both.
+
+    **Arguments:**
+
+    - `v_min`, `v_max`: the grid's lowest and highest velocity, m/s, 0 < `v_min` < `v_max`.
+    - `points`: the measurements per design, ≥ 2.
+    - `size`: the grid's velocities per axis, ≥ 2.
+
+    **Returns:**
+
+    A [`DesignGrid`][jaxcontact.DesignGrid].
+    """
+    if not (np.isfinite(v_min) and np.isfinite(v_max) and 0 < v_min < v_max):
+        raise ValueError(f"need finite velocities 0 < v_min < v_max (m/s), got {v_min!r} and {v_max!r}")
+    for name, value in (("points", points), ("size", size)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 2:
+            raise ValueError(f"`{name}` must be an integer >= 2, got {value!r}")
+    velocities = np.geomspace(v_min, v_max, size)
+    low, high = np.meshgrid(velocities, velocities, indexing="ij")
+    designs = np.geomspace(low, np.maximum(high, low * 1.0001), points, axis=-1)
+    return DesignGrid(velocities=velocities, designs=designs, valid=high > low * 1.01)

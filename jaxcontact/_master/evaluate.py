@@ -6,7 +6,7 @@ import numpy as np
 
 from .._physics.contact import Contact
 from .._physics.models import AbstractForceModel
-from .._scaling import scale, Scale
+from .._scaling import Scale, scale
 from .._solve.problem import ScaledCollision
 from .._solve.results import assemble, Collision
 from .._util.validation import is_concrete

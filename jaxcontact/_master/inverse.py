@@ -58,7 +58,11 @@ def damping_for_restitution(cls, restitution, v0, contact: Contact, n=None) -> A
     unit = _unit_model(cls, n_arr)
     table = table_for(unit)
     name = cls.__name__
-    if n_arr is not None and is_concrete(n_arr) and not table.bounds[1][0] <= float(n_arr) <= table.bounds[1][1]:
+    if (
+        n_arr is not None
+        and is_concrete(n_arr)
+        and not table.bounds[1][0] <= float(n_arr) <= table.bounds[1][1]
+    ):
         raise ValueError(f"`n` = {float(n_arr)!r} is outside the master table's range {table.bounds[1]}")
     if is_concrete((e, n_arr)):
         lo, hi = table.log_lam_bounds(n_arr)

@@ -212,7 +212,8 @@ def table_for(model: AbstractForceModel, path: str | None = None) -> MasterTable
     if exact or free:
         return (exact or free)[0]
     served = "; ".join(
-        f"{name} (α, β, γ) = {tuple('n' if x is None else x for x in t.exponents)}" for name, t in tables.items()
+        f"{name} (α, β, γ) = {tuple('n' if x is None else x for x in t.exponents)}"
+        for name, t in tables.items()
     )
     raise ValueError(
         f"method='master' has no table for {type(model).__name__} with exponents (α, β, γ) = {key}; "

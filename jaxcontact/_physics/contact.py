@@ -6,8 +6,8 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import ArrayLike
 
-from .materials import Material
 from .._util.validation import check_positive
+from .materials import Material
 
 
 class Contact(eqx.Module):

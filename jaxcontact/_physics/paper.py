@@ -59,7 +59,9 @@ def particle_wall_parameters() -> Lookup[TableParameters]:
     Includes `"PP"` (polypropylene, Section 5.1.2), whose elastic constants the paper does not give.
     μ is in N m⁻¹ (m/s)^-n; velocities in m/s.
     """
-    return Lookup(((p.abbr, p) for p in _parameters("table3_particle_wall.csv", "Table 3")), what="Table 3 row")
+    return Lookup(
+        ((p.abbr, p) for p in _parameters("table3_particle_wall.csv", "Table 3")), what="Table 3 row"
+    )
 
 
 def particle_particle_parameters() -> Lookup[TableParameters]:
@@ -68,4 +70,6 @@ def particle_particle_parameters() -> Lookup[TableParameters]:
     The sizes and elastic constants of these spheres are **not** in the paper: whatever is used for
     them is an assumption. μ is in N m⁻¹ (m/s)^-n; velocities in m/s.
     """
-    return Lookup(((p.abbr, p) for p in _parameters("table2_particle_particle.csv", "Table 2")), what="Table 2 row")
+    return Lookup(
+        ((p.abbr, p) for p in _parameters("table2_particle_particle.csv", "Table 2")), what="Table 2 row"
+    )

@@ -7,7 +7,6 @@ from jax.sharding import Mesh, PartitionSpec
 import jax.tree_util as jtu
 import numpy as np
 
-
 AUTO_CHUNK = 128  # velocities per vmapped chunk when `chunk_size` is not given (see benchmarks/)
 
 

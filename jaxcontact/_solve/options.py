@@ -22,7 +22,7 @@ class SolverOptions(eqx.Module):
     - `solver`: a diffrax Runge-Kutta solver with dense output (default `diffrax.Dopri5()`).
     - `adjoint`: deprecated and ignored. Derivatives are exact forward sensitivities in every mode
         (`jax.grad`, `jax.vjp`, `jax.jacfwd`, `jax.jvp`); passing an adjoint warns.
-    - `max_steps`: the step budget of each of the eight segments of a collision.
+    - `max_steps`: the step budget of each of the four phases of a collision.
     - `max_scaled_time`: the time budget in units of T = D/v0 (an elastic Hertz contact lasts
         about 3.2 T).
     """

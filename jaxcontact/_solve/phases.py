@@ -2,7 +2,7 @@
 events, and its exact derivatives by forward sensitivities.
 
 With D = (m*·v0²/K)^(1/(1+α)) and T = D/v0, the overlap ξ = δ/D and its rate u = ξ' = v/v0 obey
-(docs: "Scaling")
+(docs/equations.md, "Scaling")
 
     ξ'' = -f(ξ, u),   f = max(ξ,0)^α + Λ·max(ξ,0)^β·sign(u)|u|^γ,   ξ(0) = 0, u(0) = 1,
     Λ = C·D^(1+β)·v0^(γ-2)/m*.
@@ -52,7 +52,7 @@ import jax
 from jax.extend.core import Primitive
 from jax.interpreters import ad, batching, mlir
 import jax.numpy as jnp
-from jaxtyping import Array, ArrayLike, Bool, Float, Int
+from jaxtyping import Array, Bool, Float, Int
 
 from .options import SolverOptions
 from .problem import Scaled, ScaledCollision

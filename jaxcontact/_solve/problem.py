@@ -1,4 +1,4 @@
-"""The dimensionless problem of one collision (docs: equations.md, "Scaling"), in the variables of
+"""The dimensionless problem of one collision (docs/equations.md, "Scaling"), in the variables of
 the solve with smooth ends (see `phases.py`), and its dimensionless outcome."""
 
 import equinox as eqx

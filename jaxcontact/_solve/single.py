@@ -27,7 +27,9 @@ def collide_one(model: AbstractForceModel, contact: Contact, v0, options: Solver
     return assemble(s, solve_scaled(problem, options, v0.dtype))
 
 
-def trajectory_one(model: AbstractForceModel, contact: Contact, v0, options: SolverOptions, n: int) -> Trajectory:
+def trajectory_one(
+    model: AbstractForceModel, contact: Contact, v0, options: SolverOptions, n: int
+) -> Trajectory:
     """The [`Trajectory`][jaxcontact.Trajectory] at one impact velocity `v0` (m/s): `n` samples from
     first touch to separation, NaN where the inputs are invalid (as for a `Collision`)."""
     problem, s = problem_of(model, contact, v0)

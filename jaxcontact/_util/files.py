@@ -25,25 +25,26 @@ def write_atomic(path: pathlib.Path, write, binary: bool = False) -> None:
         raise
 
 
-def write_csv(path, columns: dict, comments=(), number=None) -> pathlib.Path:
-    """Write `columns` (`{header: 1-D values}`, equal lengths) to the CSV file `path`, atomically,
-    after `comments` as `# ` lines (a string is split into lines). Floats are written with
-    `number` (default `repr`, which round-trips exactly). Returns the path."""
+def write_table(f, columns: dict, comments=(), number=None) -> None:
+    """Write `columns` (`{header: 1-D values}`, equal lengths) as CSV to the open text file `f`,
+    after `comments` as `# ` lines (a string is split into lines). Floats are written with `number`
+    (default `repr`, which round-trips exactly)."""
     if isinstance(comments, str):
         comments = comments.splitlines()
     names = list(columns)
     values = [np.asarray(columns[k]).reshape(-1).tolist() for k in names]
     number = repr if number is None else number
-    cell = lambda x: number(x) if isinstance(x, float) else x  # noqa: E731
+    for line in comments:
+        f.write(f"# {line}\n")
+    w = csv.writer(f, lineterminator="\n")
+    w.writerow(names)
+    w.writerows([number(x) if isinstance(x, float) else x for x in row] for row in zip(*values, strict=True))
 
-    def write(f):
-        for line in comments:
-            f.write(f"# {line}\n")
-        w = csv.writer(f, lineterminator="\n")
-        w.writerow(names)
-        w.writerows([cell(x) for x in row] for row in zip(*values, strict=True))
 
-    write_atomic(pathlib.Path(path), write)
+def write_csv(path, columns: dict, comments=(), number=None) -> pathlib.Path:
+    """`write_table` to the file `path`, atomically (the package's one CSV writer). Returns the
+    path."""
+    write_atomic(pathlib.Path(path), lambda f: write_table(f, columns, comments, number))
     return pathlib.Path(path)
 
 

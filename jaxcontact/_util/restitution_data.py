@@ -7,6 +7,7 @@ import pathlib
 
 import numpy as np
 
+from .files import write_table
 from .validation import first_invalid
 
 
@@ -111,10 +112,9 @@ def _parse_row(path, lineno, header, fields):
 def write_restitution(f, v0, restitution, sigma=None, comments=()) -> None:
     """Write restitution data to the open text file `f` in the format [`load_restitution`][] reads:
     `comments` as `#` lines first (say there where the numbers come from), v0 in m/s."""
-    for line in comments:
-        f.write(f"# {line}\n")
-    w = csv.writer(f, lineterminator="\n")
-    w.writerow(_HEADERS[sigma is not None])
+    names = _HEADERS[sigma is not None]
     columns = [v0, restitution] + ([] if sigma is None else [sigma])
-    for row in zip(*columns, strict=True):
-        w.writerow([repr(float(x)) for x in row])
+    floats = [np.asarray(c, dtype=float).reshape(-1) for c in columns]
+    if len({c.size for c in floats}) != 1:
+        raise ValueError(f"the columns must have equal lengths, got {[c.size for c in floats]}")
+    write_table(f, dict(zip(names, floats, strict=True)), comments)
