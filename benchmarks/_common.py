@@ -38,7 +38,7 @@ class Log:
         )
 
     def append(self) -> None:
-        stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+        stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
         with RESULTS.open("a", encoding="utf-8") as f:
             f.write(f"\n## {self.script}, {stamp}\n\n```\n" + "\n".join(self.lines) + "\n```\n")
         print(f"appended to {RESULTS}")

@@ -114,7 +114,7 @@ def test_at_most_the_documented_cycle_is_closed_by_a_function_local_import():
 def test_imports_flow_down_the_layers():
     upward = []
     for a, edges in GRAPH.items():
-        for t, _, local in edges:
+        for t, _, _ in edges:
             la, lt = _layer(a), _layer(t)
             if la is not None and lt is not None and lt > la and (a, t) not in ALLOWED_CYCLE:
                 upward.append(f"{a} -> {t}")

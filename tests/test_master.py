@@ -175,3 +175,10 @@ def test_build_load_and_evaluate_a_tiny_table(tmp_path):
     model = _models_at("KuwabaraKono", x, None, CONTACT, v0)
     ref = jax.vmap(lambda m, v: jc.collide(m, CONTACT, v, **TIGHT).restitution)(model, jnp.asarray(v0))
     np.testing.assert_allclose(got, ref, atol=2e-5)
+
+
+def test_dict_access_to_master_values_still_works_for_one_release():
+    table = TABLES["KuwabaraKono"]
+    values = table(jnp.asarray(-2.0))
+    with pytest.warns(DeprecationWarning, match="values.restitution"):
+        assert values["restitution"] is values.restitution

@@ -272,14 +272,16 @@ def test_slopes_against_collide(reproduction):
     v = reproduction.values.fig10.curve.v0
     e = np.asarray(jc.collide(jc.particle_wall_parameters()["PP"].model(), pp, v[[0, 1, -2, -1]]).restitution)
     ratio = ((e[3] - e[2]) / (v[-1] - v[-2])) / ((e[1] - e[0]) / (v[1] - v[0]))
-    assert reproduction.values.fig10.slope_ratio == pytest.approx(ratio, rel=1e-6)
+    # Both paths solve to well within the documented 1e-6 in e (they agree to about 1e-9); a
+    # difference quotient over one grid step (0.13 m/s) of a nearly flat curve amplifies that.
+    assert reproduction.values.fig10.slope_ratio == pytest.approx(ratio, rel=1e-4)
     assert ratio < fig10.LEVELS_OFF
     v8 = reproduction.values.fig08
     lcs = jc.Contact.sphere_wall(jc.materials()["LCS"], plate)
     for at, slope in zip((0.3, 2.6), v8.slope_low_high, strict=True):
         i = int(np.argmin(np.abs(v - at)))  # the Fig. 8 grid is Fig. 10's (0.05-3 m/s)
         e = np.asarray(jc.collide(jc.NonNewtonianDashpot(1e6, 1.72), lcs, v[[i - 1, i + 1]]).restitution)
-        assert slope == pytest.approx((e[1] - e[0]) / (v[i + 1] - v[i - 1]), rel=1e-6)
+        assert slope == pytest.approx((e[1] - e[0]) / (v[i + 1] - v[i - 1]), rel=1e-4)
 
 
 def test_fig12_impulses_by_quadrature(reproduction):
@@ -302,8 +304,12 @@ def test_fig12_impulses_by_quadrature(reproduction):
             repulsive = np.trapezoid(np.maximum(-f, 0.0), t)
             attractive = np.trapezoid(np.maximum(f, 0.0), t)
             momentum = v12.mass * v0
-            assert curve.impulse_repulsive[i] == pytest.approx(repulsive, rel=1e-6), name
-            assert curve.impulse_attractive[i] == pytest.approx(attractive, abs=1e-6 * momentum), name
+            # The trapezoid rule on 20001 samples: within 6e-7 of P_rep (KK's δ^0.5 dashpot starts
+            # as √t) and 1e-7·m*·v0 of P_att; ours' P_att at 0.02 m/s is only 1.2e-6·m*·v0.
+            assert curve.impulse_repulsive[i] == pytest.approx(repulsive, rel=2e-6), name
+            assert curve.impulse_attractive[i] == pytest.approx(attractive, rel=1e-4, abs=1e-8 * momentum), (
+                name
+            )
 
 
 def test_fig12_impulses_against_scipy(reproduction):

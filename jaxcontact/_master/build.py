@@ -16,7 +16,7 @@ from .._solve.phases import solve_scaled
 from .._solve.problem import Scaled
 from .._util.arrays import pad
 from .._util.files import write_atomic
-from .tables import FIELDS, make_table, N0, SKEW, SPECS, TableSpec
+from .tables import FIELDS, make_table, MasterValues, N0, SKEW, SPECS, TableSpec
 
 TIGHT = dict(rtol=1e-12, atol=1e-14, max_steps=4096)
 
@@ -25,9 +25,9 @@ def _grid(lo, hi, step):
     return np.linspace(lo, hi, int(round((hi - lo) / step)) + 1)
 
 
-def _solve_grid(exponents, log_lam, n, options):
-    """The dimensionless fields at each (log10 Λ, n) by the ODE solve (batched, float64):
-    `{field: values}` and `"separated"`."""
+def _solve_grid(exponents, log_lam, n, options) -> tuple[MasterValues, np.ndarray]:
+    """The dimensionless fields at each (log10 Λ, n) by the ODE solve (batched, float64), and
+    whether each collision separated."""
     alpha, beta, gamma = exponents
 
     @jax.jit
@@ -35,7 +35,7 @@ def _solve_grid(exponents, log_lam, n, options):
         def one(x, g):
             problem = Scaled(alpha, beta, g if gamma is None else gamma, 10.0**x)
             s = solve_scaled(problem, options, jnp.float64)
-            return {f: getattr(s, f) for f in FIELDS} | {"separated": s.separated}
+            return MasterValues(*(getattr(s, f) for f in FIELDS)), s.separated
 
         return jax.lax.map(lambda a: jax.vmap(one)(*a), (x, g), batch_size=None)
 
@@ -43,7 +43,8 @@ def _solve_grid(exponents, log_lam, n, options):
     width = 256
     size = -(-x.size // width) * width
     xs, gs = (pad(a, size).reshape(-1, width) for a in (x, g))
-    return jax.tree.map(lambda a: np.asarray(a).reshape(-1)[: x.size], run(jnp.asarray(xs), jnp.asarray(gs)))
+    out = run(jnp.asarray(xs), jnp.asarray(gs))
+    return jax.tree.map(lambda a: np.asarray(a).reshape(-1)[: x.size], out)
 
 
 def _points(spec: TableSpec, axes):
@@ -59,20 +60,21 @@ def _build_one(name: str, spec: TableSpec, options, log):
     t = time.perf_counter()
     axes = [_grid(*spec.axis)] + ([] if spec.n_axis is None else [_grid(*spec.n_axis)])
     log_lam, gamma, mesh = _points(spec, axes)
-    out = _solve_grid(spec.exponents, log_lam, gamma, options)
-    if not np.all(out["separated"]):
-        raise RuntimeError(f"{name}: {int(np.sum(~out['separated']))} table points did not separate")
-    values = {f: out[f].reshape(mesh[0].shape) for f in FIELDS}
+    out, separated = _solve_grid(spec.exponents, log_lam, gamma, options)
+    if not np.all(separated):
+        raise RuntimeError(f"{name}: {int(np.sum(~separated))} table points did not separate")
+    values = {f: getattr(out, f).reshape(mesh[0].shape) for f in FIELDS}
     edges = spec.edges + (0.0,) * (len(axes) - len(spec.edges))
     table = make_table(name, spec.exponents, axes, values, edges)
     # Accuracy: every cell's centre (log10 Λ, and n) against the ODE.
     centres = [0.5 * (a[1:] + a[:-1]) for a in axes]
     centres = [c[(c >= lo) & (c <= hi)] for c, (lo, hi) in zip(centres, table.bounds, strict=True)]
     c_lam, c_gamma, c_mesh = _points(spec, centres)
-    ref = _solve_grid(spec.exponents, c_lam, c_gamma, options)
+    ref, _ = _solve_grid(spec.exponents, c_lam, c_gamma, options)
     got = table(jnp.asarray(c_lam), None if spec.n_axis is None else jnp.asarray(c_mesh[1]))
     errors = {
-        f: float(np.max(np.abs(np.asarray(getattr(got, f)) - ref[f].reshape(c_lam.shape)))) for f in FIELDS
+        f: float(np.max(np.abs(np.asarray(getattr(got, f)) - getattr(ref, f).reshape(c_lam.shape))))
+        for f in FIELDS
     }
     arrays = {f"{name}/{a}": x for a, x in zip(["log10_lambda", "n"], axes, strict=False)}
     arrays |= {f"{name}/{f}": values[f] for f in FIELDS}
@@ -117,7 +119,7 @@ def build_tables(path, log=print, specs: dict[str, TableSpec] | None = None) -> 
     meta = {
         "version": 1,
         "command": "jaxcontact tables --out " + str(path),
-        "created": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "created": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
         "jax": jax.__version__,
         "solver": "diffrax Tsit5, rtol 1e-12, atol 1e-14 (dimensionless), max_steps 4096",
         "fields": list(FIELDS),

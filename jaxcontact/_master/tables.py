@@ -16,6 +16,7 @@ JAX: smooth (C²), differentiable, and a few hundred flops per collision.
 import dataclasses
 import functools
 import json
+import warnings
 
 import equinox as eqx
 import jax.numpy as jnp
@@ -24,6 +25,7 @@ import numpy as np
 
 from .._physics.models import AbstractForceModel
 from .._util.files import data_file
+from .._util.lookup import Lookup
 from .splines import basis, collocation, not_a_knot
 
 TABLE_FILE = "master_tables.npz"
@@ -75,6 +77,19 @@ class MasterValues(eqx.Module):
     repulsive_time: Float[Array, "..."]
     max_overlap: Float[Array, "..."]
     max_force: Float[Array, "..."]
+
+    def __getitem__(self, field: str):
+        """Deprecated: `values["restitution"]` (these were a dict until 0.1); use
+        `values.restitution`. Kept for one release."""
+        warnings.warn(
+            "MasterValues[field] is deprecated (master-table values were a dict until jaxcontact 0.1); "
+            "use attribute access, e.g. values.restitution",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        if field not in FIELDS:
+            raise KeyError(f"unknown field {field!r}; fields: {', '.join(FIELDS)}")
+        return getattr(self, field)
 
 
 class MasterTable(eqx.Module):
@@ -166,7 +181,7 @@ def make_table(name: str, exponents: tuple, axes, values: dict, edges: tuple) ->
 
 
 @functools.cache
-def load_tables(path: str | None = None) -> dict[str, MasterTable]:
+def load_tables(path: str | None = None) -> Lookup[MasterTable]:
     """The master tables, `{model class name: MasterTable}`, from the bundled
     `data/master_tables.npz` (or `path`, e.g. one written by `jaxcontact tables`), with their spline
     coefficients solved. Cached: loaded once per process and path.
@@ -177,8 +192,8 @@ def load_tables(path: str | None = None) -> dict[str, MasterTable]:
 
     **Returns:**
 
-    A dict from the name of the model class a table was built for to its
-    [`MasterTable`][jaxcontact.MasterTable] (dimensionless values).
+    A read-only mapping ([`Lookup`][jaxcontact.Lookup]) from the name of the model class a table
+    was built for to its [`MasterTable`][jaxcontact.MasterTable] (dimensionless values).
     """
     path = data_file(TABLE_FILE) if path is None else path
     with np.load(path, allow_pickle=False) as z:
@@ -190,7 +205,7 @@ def load_tables(path: str | None = None) -> dict[str, MasterTable]:
             served = spec["range_served"]
             edges = tuple(float(round(b[0] - a[0], 12)) for a, b in zip(axes, served, strict=True))
             tables[name] = make_table(name, tuple(spec["exponents"]), axes, values, edges)
-    return tables
+    return Lookup(tables, what="master table")
 
 
 def table_metadata(path: str | None = None) -> dict:
