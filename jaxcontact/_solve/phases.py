@@ -289,7 +289,9 @@ def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
         max_overlap=problem.overlap(y1[1]),
         max_force=jnp.max(forces),
         impulse_repulsive=1.0 - u_rep,
-        impulse_attractive=jnp.where(attracted, u_end - u_rep, 0.0),
+        # ≥ 0 exactly (the attraction slows the rebound); the clip keeps the integration error of a
+        # creeping, barely attracted overlap from making it slightly negative.
+        impulse_attractive=jnp.where(attracted, jnp.maximum(u_end - u_rep, 0.0), 0.0),
         separated=separated,
         num_steps=ends.steps,
     )

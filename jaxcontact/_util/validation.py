@@ -40,7 +40,7 @@ def check_range(name: str, value, low: float, high: float, *, closed_high: bool)
 # What each column of restitution data must be: the one rule that `calibrate`, the CSV reader and
 # the command line share.
 RESTITUTION_COLUMNS = (
-    ("v0", lambda a: np.isfinite(a) & (a > 0), "finite and > 0 (m/s)"),
+    ("v0", lambda a: np.isfinite(a) & (a > 0), "finite and > 0"),
     ("restitution", lambda a: np.isfinite(a) & (a >= 0) & (a <= 1), "in [0, 1]"),
     ("sigma", lambda a: np.isfinite(a) & (a > 0), "finite and > 0"),
 )
