@@ -3,6 +3,10 @@
 Every model is an `eqx.Module`, so a PyTree: `jax.vmap` and `jax.grad` work over its fields. The
 force acts on the overlap coordinate δ (m), whose rate is v = dδ/dt (m/s): F < 0 pushes the bodies
 apart (repulsive), F > 0 pulls them together (attractive). The dashpot opposes the motion.
+
+`NonNewtonianDashpot.from_restitution` and `KuwabaraKono.from_restitution` invert the master curves
+(`_master.inverse`), which are built from these models: that function-local import is the package's
+one import against the layers, and `tests/test_layers.py` allows it and no other.
 """
 
 import abc
