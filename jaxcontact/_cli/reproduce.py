@@ -14,7 +14,7 @@ def add_parser(subparsers) -> None:
         "claim each figure makes, and write the figures (PNG, SVG), their data (CSV) and a report giving "
         "claim, measured numbers and verdict per figure (report.md, and report.html with the figures "
         "embedded). What the paper leaves out (particle/particle sphere properties, the KK/TS parameters, "
-        "PP's constants) is replaced by labelled assumptions, printed first. About 2 minutes on 2 cores.",
+        "PP's constants) is replaced by labelled assumptions, printed first. About 40 s on 2 cores.",
     )
     rep.add_argument("--out", default="out", help="output folder (default: out)")
     rep.add_argument("--points", type=integer(2), default=120, help="velocities per curve (default: 120)")
