@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP_RUN := $(VENV)/.installed-run
 STAMP_TEST := $(VENV)/.installed-test
 
-.PHONY: demo test test-fast bench lint format clean docs
+.PHONY: demo test test-fast bench lint format clean docs lammps-plugin
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -28,7 +28,7 @@ lint: $(STAMP_TEST)
 	$(BIN)/ruff format --check .
 
 # The slowest test files first, so that the two workers finish together.
-SLOW_FIRST := tests/test_notebooks.py tests/test_calibrate.py tests/test_reproduce.py tests/test_calibrate_optax.py tests/test_batching.py tests/test_bad_input.py tests/test_gradients.py tests/test_properties.py tests/test_master.py
+SLOW_FIRST := tests/test_notebooks.py tests/test_calibrate.py tests/test_reproduce.py tests/test_lammps.py tests/test_calibrate_optax.py tests/test_batching.py tests/test_bad_input.py tests/test_gradients.py tests/test_properties.py tests/test_master.py
 TESTS := $(SLOW_FIRST) $(filter-out $(SLOW_FIRST),$(sort $(wildcard tests/test_*.py)))
 
 test: $(STAMP_TEST) lint docs
@@ -50,6 +50,11 @@ bench: $(STAMP_TEST)
 	$(BIN)/python benchmarks/physical_range_sweep.py
 	$(BIN)/python benchmarks/master_timing.py
 	$(BIN)/python benchmarks/compile_timing.py
+
+# The LAMMPS plugin (pair style jc/powerlaw, fix jc/wall/powerlaw), built against the installed
+# LAMMPS wheel into ~/.cache/jaxcontact/lammps-plugin/ (the tests build it on first use too).
+lammps-plugin: $(STAMP_TEST)
+	$(BIN)/python -c "import jaxcontact.lammps as l; print(l.plugin_path())"
 
 # The documentation site (mkdocs.yml), built strictly: any warning fails it.
 docs: $(STAMP_TEST)

@@ -113,6 +113,7 @@ nav:
   - The master path: master.md
   - Reproducing the paper: reproduce.md
   - The command line: cli.md
+  - Using calibrated models in LAMMPS: lammps.md
   - Reliability: reliability.md
   - Benchmarks:
       - Summary: benchmarks.md

@@ -10,7 +10,8 @@ The layers, each importing only from those above it in this list: `_util` (valid
 padding, powers, lookups) → `_physics` (materials, contacts, force models, the paper's tables) →
 `_scaling` → `_solve` (options, the dimensionless problem, phases, results, batching) → `_master`
 (master curves) → `_collide` (the `collide`/`trajectory` entry points) → `_inference`
-(calibration, comparison, identifiability) → `_apps` (figures, reproduction, report) → `_cli`.
+(calibration, comparison, identifiability) → `lammps` (export to LAMMPS; public, imported on its
+own: `import jaxcontact.lammps`) → `_apps` (figures, reproduction, report) → `_cli`.
 """
 
 from ._apps.reproduce import (

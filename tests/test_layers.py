@@ -9,7 +9,18 @@ import pytest
 PACKAGE = pathlib.Path(__file__).resolve().parent.parent / "jaxcontact"
 
 # Lowest first: a module may import from its own layer and those before it, never after.
-LAYERS = ("_util", "_physics", "_scaling", "_solve", "_master", "_collide", "_inference", "_apps", "_cli")
+LAYERS = (
+    "_util",
+    "_physics",
+    "_scaling",
+    "_solve",
+    "_master",
+    "_collide",
+    "_inference",
+    "lammps",
+    "_apps",
+    "_cli",
+)
 # The one import allowed to close a cycle, function-local and documented there.
 ALLOWED_CYCLE = {("jaxcontact._physics.models", "jaxcontact._master.inverse")}
 

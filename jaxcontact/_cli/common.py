@@ -9,7 +9,7 @@ import numpy as np
 
 from .._physics.contact import Contact
 from .._physics.materials import Material, material
-from .._physics.models import KuwabaraKono, LeeHerrmann, NonNewtonianDashpot, Tsuji
+from .._physics.models import Hertz, KuwabaraKono, LeeHerrmann, NonNewtonianDashpot, Tsuji
 from .._physics.paper import particle_wall_parameters
 
 
@@ -114,8 +114,9 @@ def _overrides(args) -> dict:
     return {field: getattr(args, flag) for field, flag in _OVERRIDES if getattr(args, flag) is not None}
 
 
-def contact(args) -> tuple[Contact, str]:
-    """The Contact and a description of it, from --sphere/--wall/--pair and the overrides."""
+def bodies(args) -> tuple[Material, Material, bool, str]:
+    """(sphere, other, whether the other is a sphere, a description), from --sphere/--wall/--pair
+    and the overrides: the sphere on the --wall plate, or the two spheres of --pair."""
     given = _overrides(args)
     if args.pair:
         if args.sphere or given:
@@ -124,7 +125,7 @@ def contact(args) -> tuple[Contact, str]:
             )
         a, b = (material(x) for x in args.pair)
         described = f"{args.pair[0]} sphere on {args.pair[1]} sphere (Table 1 properties)"
-        return Contact.sphere_sphere(a, b), described
+        return a, b, True, described
     if args.sphere:
         sphere = material(args.sphere)
         fields = dict(
@@ -146,7 +147,13 @@ def contact(args) -> tuple[Contact, str]:
     sphere = Material(name=name, **fields)
     wall = material(args.wall)
     changed = f" with {', '.join(f'{k}={v:g}' for k, v in given.items())} (SI)" if given else ""
-    return Contact.sphere_wall(sphere, wall), f"{name} sphere{changed} on {args.wall} plate"
+    return sphere, wall, False, f"{name} sphere{changed} on {args.wall} plate"
+
+
+def contact(args) -> tuple[Contact, str]:
+    """The Contact and a description of it, from --sphere/--wall/--pair and the overrides."""
+    a, b, pair, described = bodies(args)
+    return (Contact.sphere_sphere(a, b) if pair else Contact.sphere_wall(a, b)), described
 
 
 def nonnewtonian_parameters(args) -> tuple[float, float, str]:
@@ -170,6 +177,30 @@ def nonnewtonian_parameters(args) -> tuple[float, float, str]:
         n,
         "Table 3 of Alizadeh et al. 2013" if (args.mu, args.n) == (None, None) else "Table 3 and --mu/--n",
     )
+
+
+def model(args):
+    """The force model of `--model` with its parameters (`--mu`/`--n` or `--damping`, SI units),
+    and a description of where they came from. `ValueError` for a parameter the model does not take."""
+    if args.model == "nonnewtonian":
+        if args.damping is not None:
+            raise ValueError(
+                "--damping is for the other models; the non-Newtonian dashpot takes --mu and --n"
+            )
+        mu, n, source = nonnewtonian_parameters(args)
+        return NonNewtonianDashpot(mu, n), f"NonNewtonianDashpot(mu={mu:g}, n={n:g}), {source}"
+    if args.mu is not None or args.n is not None:
+        raise ValueError(
+            f"--mu and --n are for the non-Newtonian dashpot; --model {args.model} takes --damping"
+        )
+    if args.model == "hertz":
+        if args.damping is not None:
+            raise ValueError("--model hertz is elastic: it takes no --damping")
+        return Hertz(), "Hertz (elastic)"
+    if args.damping is None:
+        raise ValueError(f"--model {args.model} needs --damping (SI units)")
+    cls = MODELS[args.model]
+    return cls(args.damping), f"{cls.__name__}(damping={args.damping:g}) given on the command line"
 
 
 def progress(k, loss) -> None:

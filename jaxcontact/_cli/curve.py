@@ -6,15 +6,14 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._collide import collide
-from .._physics.models import Hertz, NonNewtonianDashpot
 from .._util.files import write_csv
 from .common import (
     add_contact_arguments,
     add_parameter_arguments,
     command_line,
     contact,
+    model as model_from_args,
     MODELS,
-    nonnewtonian_parameters,
     to_numpy,
     velocities,
 )
@@ -44,31 +43,10 @@ def add_parser(subparsers) -> None:
     curve.set_defaults(func=run)
 
 
-def _model(args):
-    """The force model, and a description of where its parameters came from."""
-    if args.model == "nonnewtonian":
-        if args.damping is not None:
-            raise ValueError(
-                "--damping is for the other models; the non-Newtonian dashpot takes --mu and --n"
-            )
-        mu, n, source = nonnewtonian_parameters(args)
-        return NonNewtonianDashpot(mu, n), f"NonNewtonianDashpot(mu={mu:g}, n={n:g}), {source}"
-    if args.mu is not None or args.n is not None:
-        raise ValueError(
-            f"--mu and --n are for the non-Newtonian dashpot; --model {args.model} takes --damping"
-        )
-    if args.model == "hertz":
-        return Hertz(), "Hertz (elastic)"
-    if args.damping is None:
-        raise ValueError(f"--model {args.model} needs --damping (SI units)")
-    cls = MODELS[args.model]
-    return cls(args.damping), f"{cls.__name__}(damping={args.damping:g})"
-
-
 def run(args) -> int:
     """Print the table, write the CSV and the plot asked for. 0, or 1 if some collision did not separate."""
     the_contact, described = contact(args)
-    model, source = _model(args)
+    model, source = model_from_args(args)
     v0 = velocities(args.v)
     print(f"{source}; {described}")
     res = to_numpy(collide(model, the_contact, jnp.asarray(v0)))

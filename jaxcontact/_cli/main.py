@@ -3,11 +3,11 @@
 import argparse
 import sys
 
-from . import curve, demo, fit, generate, identifiability, reproduce, tables
+from . import curve, demo, fit, generate, identifiability, lammps, reproduce, tables
 from .common import enable_x64, Parser
 
 # In the order `jaxcontact --help` lists them.
-COMMANDS = (demo, fit, curve, reproduce, generate, tables, identifiability)
+COMMANDS = (demo, fit, curve, reproduce, generate, tables, identifiability, lammps)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -18,10 +18,11 @@ def build_parser() -> argparse.ArgumentParser:
         "SI units throughout; computations in float64.",
         epilog="examples:\n"
         "  jaxcontact demo --out out                  restitution of every Table 1 sphere on the SS plate\n"
-        "  jaxcontact reproduce --out out             the paper's Figs. 2, 5-12 and a report (about 2 min)\n"
+        "  jaxcontact reproduce --out out             the paper's Figs. 2, 5-12 and a report (about 40 s)\n"
         "  jaxcontact curve --sphere SS --mu 1.74e5 --n 1.48 --v 0.05:3:200 --plot curve.png\n"
         "  jaxcontact fit data/example_LCS_on_SS_generated_from_table3.csv --sphere LCS --plot fit.png\n"
         "  jaxcontact generate --sphere LCS --v 0.8:2.6:12 --sigma 0.005 --out generated.csv\n"
+        "  jaxcontact lammps --sphere LCS --wall SS --out in.contact   LAMMPS commands of the Table 3 model\n"
         "Run 'jaxcontact COMMAND --help' for each command's options. Table 1 spheres: SS LCS BR CS Ti Al GB "
         "NY AC DE CE.",
         formatter_class=argparse.RawDescriptionHelpFormatter,

@@ -1,0 +1,283 @@
+"""The LAMMPS commands that reproduce a jaxcontact force model: `pair_style granular` or
+`fix wall/gran` with explicit coefficients where a built-in style has the model's form, else the
+plugin's `jc/powerlaw` pair style and `jc/wall/powerlaw` fix. Everything in SI units (`units si`)."""
+
+import dataclasses
+import math
+import os
+
+import numpy as np
+
+from .._physics.contact import Contact
+from .._physics.materials import Material
+from .._physics.models import AbstractForceModel, PowerLaw
+from .._util.validation import is_concrete
+from ._plugin import plugin_path
+
+PLANES = ("xplane", "yplane", "zplane")
+FRICTIONLESS = "tangential linear_nohistory 0 0"
+# (α, β, γ) -> (normal model, damping model) of pair_style granular, for the models whose K and C
+# the built-in styles take explicitly (Hertz-based ones only with Hertz's K = 4/3·E*·√R*).
+BUILTIN = {
+    (1.0, 0.0, 1.0): ("hooke", "velocity"),
+    (1.5, 0.0, 1.0): ("hertz", "velocity"),
+    (1.5, 0.5, 1.0): ("hertz", "viscoelastic"),
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class Route:
+    """One contact (a type pair, or a sphere and a wall) in LAMMPS's terms."""
+
+    plugin: bool
+    """Whether it needs the jaxcontact plugin (`jc/powerlaw`, `jc/wall/powerlaw`)."""
+    words: str
+    """The coefficients as LAMMPS reads them: `hertz k damp damping viscoelastic tangential ...`
+    for `pair_style granular` / `fix wall/gran granular`, or `K alpha C beta gamma` for the plugin."""
+    note: str
+    """How they were computed, for a comment line."""
+
+
+def number(value) -> str:
+    """A float as LAMMPS reads it, to the last bit (`repr`)."""
+    return repr(float(value))
+
+
+def scalar(name: str, value) -> float:
+    """`value` as one concrete finite float, or `ValueError` (one line)."""
+    if not is_concrete(value):
+        raise ValueError(f"`{name}` is traced (under jit/vmap/grad); LAMMPS takes concrete numbers")
+    arr = np.asarray(value, dtype=float)
+    if arr.size != 1:
+        raise ValueError(
+            f"`{name}` holds {arr.size} values (shape {arr.shape}); LAMMPS takes one model: index it"
+        )
+    x = float(arr.reshape(()))
+    if not math.isfinite(x):
+        raise ValueError(f"`{name}` must be finite, got {x!r}")
+    return x
+
+
+def power_law(model: AbstractForceModel, contact: Contact) -> tuple[float, float, float, float, float]:
+    """(K, α, C, β, γ) of `model` for `contact` as Python floats (K in N m^-α, C in
+    N m^-β (m/s)^-γ), checked against what the plugin supports: α > 0, β ≥ 0, γ > 0, K > 0,
+    C ≥ 0, all finite. `ValueError` (one line) otherwise."""
+    alpha, beta, gamma = (
+        scalar(f"model exponent {n}", x) for n, x in zip("αβγ", model.exponents(), strict=True)
+    )
+    k = scalar("model stiffness K", model.stiffness(contact))
+    c = scalar("model damping C", model.damping_coefficient(contact))
+    if not (alpha > 0 and beta >= 0 and gamma > 0):
+        raise ValueError(
+            f"the LAMMPS plugin supports exponents α > 0, β ≥ 0, γ > 0; {type(model).__name__} has "
+            f"α={alpha!r}, β={beta!r}, γ={gamma!r}"
+        )
+    if not (k > 0 and c >= 0):
+        raise ValueError(f"LAMMPS needs K > 0 and C ≥ 0; {type(model).__name__} has K={k!r}, C={c!r}")
+    return k, alpha, c, beta, gamma
+
+
+def route(model, contact: Contact, limit_damping: bool) -> Route:
+    """How `model` at `contact` is expressed in LAMMPS (see the table in the docs):
+
+    - α, β, γ = 1, 0, 1 (linear spring-dashpot): `hooke k damp damping velocity`, k = K (N/m),
+      damp = C (N s/m); LAMMPS's force is k·δ + damp·v.
+    - 3/2, 0, 1 with Hertz's K (Hertz, Lee-Herrmann): `hertz k damp damping velocity`,
+      k = 4/3·E* (Pa), damp = C (N s/m); LAMMPS's Hertz force is k·a·δ with a = √(R*·δ), so
+      k·√R* = K.
+    - 3/2, 1/2, 1 with Hertz's K (Kuwabara-Kono): `hertz k η0 damping viscoelastic`,
+      η0 = C/(m*·√R*) (1/(m s)); LAMMPS's viscoelastic damping is η0·m*·a·v = C·δ^{1/2}·v.
+    - anything else, and every `PowerLaw`: the plugin, `K α C β γ` as they are.
+
+    Each followed by a frictionless `tangential linear_nohistory 0 0`, and `limit_damping` when
+    asked for.
+    """
+    if not isinstance(model, AbstractForceModel):
+        raise ValueError(f"`model` must be a jaxcontact force model, got {type(model).__name__}")
+    k, alpha, c, beta, gamma = power_law(model, contact)
+    modulus, radius, mass = (scalar(n, getattr(contact, n)) for n in ("modulus", "radius", "mass"))
+    hertz_k = 4.0 / 3.0 * modulus
+    builtin = None if isinstance(model, PowerLaw) else BUILTIN.get((alpha, beta, gamma))
+    if builtin is not None and builtin[0] == "hertz" and not math.isclose(k, hertz_k * math.sqrt(radius)):
+        builtin = None  # a Hertz-like spring that is not Hertz's
+    limit = " limit_damping" if limit_damping else ""
+    if builtin is None:
+        return Route(
+            True,
+            f"{number(k)} {number(alpha)} {number(c)} {number(beta)} {number(gamma)}{limit}",
+            f"K = {k:.6g} N m^-{alpha:g}, C = {c:.6g} N m^-{beta:g} (m/s)^-{gamma:g}",
+        )
+    normal, damping = builtin
+    if normal == "hooke":
+        spring, damp, note = k, c, f"k = K = {k:.6g} N/m, damp = C = {c:.6g} N s/m"
+    elif damping == "velocity":
+        spring, damp = hertz_k, c
+        note = f"k = 4/3 E* = {hertz_k:.6g} Pa, damp = C = {c:.6g} N s/m"
+    else:
+        spring, damp = hertz_k, c / (mass * math.sqrt(radius))
+        note = f"k = 4/3 E* = {hertz_k:.6g} Pa, damp = C/(m* sqrt(R*)) = {damp:.6g} 1/(m s)"
+    words = f"{normal} {number(spring)} {number(damp)} damping {damping} {FRICTIONLESS}{limit}"
+    return Route(False, words, note)
+
+
+def _material(name: str, value) -> Material:
+    if not isinstance(value, Material):
+        raise ValueError(f"`{name}` must be a jaxcontact.Material, got {type(value).__name__}")
+    for field in ("youngs_modulus", "poisson_ratio", "density", "radius"):
+        scalar(f"{name}.{field}", getattr(value, field))
+    return value
+
+
+def _label(material: Material) -> str:
+    radius, density = scalar("radius", material.radius), scalar("density", material.density)
+    return f"{material.name or 'sphere'} (R = {radius:g} m, rho = {density:g} kg/m^3)"
+
+
+def _plugin_line(plugin) -> str:
+    path = plugin_path() if plugin is None else os.fspath(plugin)
+    return f"plugin load {path}"
+
+
+def pair_commands(
+    model: AbstractForceModel,
+    sphere_a: Material,
+    sphere_b: Material | None = None,
+    *,
+    limit_damping: bool = False,
+    types: tuple[int, int] = (1, 2),
+    plugin: str | os.PathLike | None = None,
+) -> str:
+    """The LAMMPS commands under which spheres collide as [`collide`][jaxcontact.collide] says.
+
+    Spheres of type 1 (material `sphere_a`) and type 2 (`sphere_b`) then collide head-on as
+    `jc.collide(model, jc.Contact.sphere_sphere(sphere_a, sphere_b), v0)` does, and two spheres of
+    type 1 as `Contact.sphere_sphere(sphere_a, sphere_a)` (likewise for type 2). Linear
+    spring-dashpot, Hertz, Lee-Herrmann and Kuwabara-Kono models go through `pair_style granular`
+    with explicit coefficients; Tsuji, the non-Newtonian dashpot, `PowerLaw` and any other model
+    through the jaxcontact plugin's `pair_style jc/powerlaw` (see
+    [`plugin_path`][jaxcontact.lammps.plugin_path]), never through LAMMPS's restitution-based
+    inputs. The contact is frictionless (`tangential linear_nohistory 0 0` on the built-in route;
+    the plugin has no tangential force).
+
+    Where K or C depends on the contact (Hertz's K = 4/3·E*·√R*, and Kuwabara-Kono's η0, which
+    also holds m*), it is computed for the materials' radii and masses: a LAMMPS sphere of another
+    size gets LAMMPS's own scaling on the built-in route (k·√(R*δ)·δ, η0·m*·√(R*δ)·v) and the same K
+    and C on the plugin's. Give each size its own type.
+
+    **Arguments:**
+
+    - `model`: one force model with concrete parameters in SI units (not a batch).
+    - `sphere_a`, `sphere_b`: the [`Material`][jaxcontact.Material]s of the two types (E in Pa,
+        ρ in kg/m³, R in m). Without `sphere_b` every type is `sphere_a` (`pair_coeff * *`).
+    - `limit_damping`: clip the normal force at 0 where it would attract (LAMMPS's
+        `limit_damping`). LAMMPS's restitution is then jaxcontact's `restitution_no_attraction`;
+        without it, `restitution`.
+    - `types`: the two atom types (default 1 and 2).
+    - `plugin`: the plugin library to name in `plugin load` (default:
+        [`plugin_path`][jaxcontact.lammps.plugin_path]`()`, built on first use). Only used by
+        plugin routes.
+
+    **Returns:**
+
+    The commands, one per line, with `#` comments saying what was converted how: `comm_modify
+    vel yes` (both styles need the ghost atoms' velocities), `plugin load` where needed,
+    `pair_style` and the `pair_coeff` lines. Use them under `units si` with `atom_style sphere`,
+    after `create_box`, e.g. through `include`.
+
+    **Raises:** `ValueError` (one line) for a batched or traced model, exponents outside α > 0,
+    β ≥ 0, γ > 0, or a non-material; `LammpsNotInstalled` (an `ImportError`) when the plugin is
+    needed and LAMMPS is not installed.
+    """
+    sphere_a = _material("sphere_a", sphere_a)
+    one = sphere_b is None
+    sphere_b = sphere_a if one else _material("sphere_b", sphere_b)
+    ta, tb = types
+    if one:
+        pairs = [("*", "*", Contact.sphere_sphere(sphere_a, sphere_a))]
+        lines = [f"# every atom type: {_label(sphere_a)}"]
+    else:
+        if not (isinstance(ta, int) and isinstance(tb, int) and ta > 0 and tb > 0 and ta != tb):
+            raise ValueError(f"`types` must be two different positive integers, got {types!r}")
+        pairs = [
+            (ta, ta, Contact.sphere_sphere(sphere_a, sphere_a)),
+            (tb, tb, Contact.sphere_sphere(sphere_b, sphere_b)),
+            (min(ta, tb), max(ta, tb), Contact.sphere_sphere(sphere_a, sphere_b)),
+        ]
+        lines = [f"# type {ta}: {_label(sphere_a)}; type {tb}: {_label(sphere_b)}"]
+    routes = [(i, j, route(model, contact, limit_damping)) for i, j, contact in pairs]
+    uses_plugin = routes[0][2].plugin
+    lines.insert(0, f"# jaxcontact {type(model).__name__}, units si, frictionless normal contact")
+    lines.append("comm_modify vel yes  # contact forces need the ghost atoms' velocities")
+    if uses_plugin:
+        lines += [_plugin_line(plugin), "pair_style jc/powerlaw"]
+    else:
+        lines.append("pair_style granular")
+    for i, j, r in routes:
+        lines += [f"#   {i} {j}: {r.note}", f"pair_coeff {i} {j} {r.words}"]
+    return "\n".join(lines) + "\n"
+
+
+def wall_commands(
+    model: AbstractForceModel,
+    sphere: Material,
+    wall: Material,
+    *,
+    plane: str = "zplane",
+    lo: float | None = 0.0,
+    hi: float | None = None,
+    limit_damping: bool = False,
+    group: str = "all",
+    fix_id: str = "jc_wall",
+    plugin: str | os.PathLike | None = None,
+) -> str:
+    """The LAMMPS fix of a flat wall against which spheres collide as [`collide`][jaxcontact.collide] says.
+
+    A sphere of material `sphere` then hits the wall as `jc.collide(model,
+    jc.Contact.sphere_wall(sphere, wall), v0)` does. Built-in routes use `fix wall/gran
+    granular` with explicit coefficients, so the wall's own E and ν enter E* (LAMMPS's
+    `hertz/material` would treat the wall as the sphere's material); the others the plugin's
+    `fix jc/wall/powerlaw`. K and C are computed for the sphere's radius and mass (see
+    [`pair_commands`][jaxcontact.lammps.pair_commands]).
+
+    **Arguments:**
+
+    - `model`: one force model with concrete parameters in SI units.
+    - `sphere`, `wall`: the [`Material`][jaxcontact.Material]s (only the wall's E and ν are used).
+    - `plane`: `"xplane"`, `"yplane"` or `"zplane"`: the axis the wall is normal to.
+    - `lo`, `hi`: the positions (m) of a lower and an upper wall on that axis; `None` for none.
+        Default: one wall at 0, below the spheres.
+    - `limit_damping`: clip the force at 0 where it would attract, as in
+        [`pair_commands`][jaxcontact.lammps.pair_commands].
+    - `group`, `fix_id`: the fix's group and ID.
+    - `plugin`: as in [`pair_commands`][jaxcontact.lammps.pair_commands].
+
+    **Returns:**
+
+    The commands (`plugin load` where needed, and the `fix` line), with `#` comments.
+
+    **Raises:** `ValueError` (one line) as [`pair_commands`][jaxcontact.lammps.pair_commands] does, and for a
+    bad `plane`, `lo`, `hi`; `LammpsNotInstalled` when the plugin is needed and LAMMPS is missing.
+    """
+    sphere, wall = _material("sphere", sphere), _material("wall", wall)
+    if plane not in PLANES:
+        raise ValueError(f"`plane` must be one of {', '.join(PLANES)}, got {plane!r}")
+    if lo is None and hi is None:
+        raise ValueError("give the wall's position: `lo`, `hi` or both (m)")
+    ends = ["NULL" if x is None else number(scalar(n, x)) for n, x in (("lo", lo), ("hi", hi))]
+    if lo is not None and hi is not None and not float(lo) < float(hi):
+        raise ValueError(f"`lo` must be below `hi`, got lo={lo!r}, hi={hi!r}")
+    r = route(model, Contact.sphere_wall(sphere, wall), limit_damping=False)
+    wall_name = wall.name or "wall"
+    lines = [
+        f"# jaxcontact {type(model).__name__}, units si, frictionless normal contact",
+        f"# {_label(sphere)} on a {wall_name} wall: {r.note}",
+    ]
+    limit = " limit_damping" if limit_damping else ""
+    if r.plugin:
+        lines += [
+            _plugin_line(plugin),
+            f"fix {fix_id} {group} jc/wall/powerlaw {r.words} {plane} {' '.join(ends)}{limit}",
+        ]
+    else:
+        lines.append(f"fix {fix_id} {group} wall/gran granular {r.words}{limit} {plane} {' '.join(ends)}")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,187 @@
+"""One head-on collision run in LAMMPS from the exported commands: the cross-engine check of
+`pair_commands` and `wall_commands` against `collide`."""
+
+import dataclasses
+import math
+
+from .._physics.contact import Contact
+from .._physics.materials import Material
+from ._commands import number, pair_commands, power_law, scalar, wall_commands
+from ._install import lammps_instance
+
+# The initial overlap, in units of the elastic length D: small enough to be invisible (the
+# contact time is corrected for it), large enough that LAMMPS sees the contact at step 0.
+INITIAL_OVERLAP = 1e-8
+
+
+@dataclasses.dataclass(frozen=True)
+class LammpsCollision:
+    """One collision run in LAMMPS twice, without and with `limit_damping` (SI units)."""
+
+    restitution: float
+    """-v_end/v0 without `limit_damping`: compare with `Collision.restitution`."""
+    restitution_no_attraction: float
+    """The same with `limit_damping`: compare with `Collision.restitution_no_attraction`."""
+    contact_time: float
+    """First touch to δ = 0, in s, without `limit_damping`: compare with `Collision.contact_time`."""
+    contact_time_limited: float
+    """First touch to δ = 0, in s, with `limit_damping` (longer: the spheres coast apart at the
+    speed they had when the force reached 0)."""
+    timestep: float
+    """The time step, s."""
+    steps: int
+    """Time steps to separation, without `limit_damping`."""
+    input: str
+    """The LAMMPS input of the run without `limit_damping`."""
+
+
+def elastic_contact_time(model, contact: Contact, v0: float) -> float:
+    """The contact time of the model's spring alone, in s: the closed form
+    t = 2·ξm·B(1/p, 1/2)/p·D/v0, with p = 1 + α, D = (m*·v0²/K)^(1/p) and ξm = (p/2)^(1/p) the
+    largest overlap in units of D (π·√(m*/K) for α = 1; 2.9433·δ_max/v0 for Hertz)."""
+    k, alpha, *_ = power_law(model, contact)
+    p = 1.0 + alpha
+    length = (scalar("mass", contact.mass) * v0**2 / k) ** (1.0 / p)
+    beta = math.exp(math.lgamma(1.0 / p) + math.lgamma(0.5) - math.lgamma(1.0 / p + 0.5))
+    return 2.0 * (p / 2.0) ** (1.0 / p) * beta / p * length / v0
+
+
+def _geometry(sphere_a, sphere_b, wall, v0, overlap) -> list[str]:
+    """The box, the atoms, their velocities (zero total momentum for two spheres) and `v_gap`, the
+    gap between the surfaces (m, negative while they overlap)."""
+    ra = scalar("radius", sphere_a.radius)
+    rho_a = number(scalar("density", sphere_a.density))
+    if wall is not None:
+        box = " ".join(number(x) for x in (-4.0 * ra, 4.0 * ra) * 3)
+        return [
+            f"region box block {box}",
+            "create_box 1 box",
+            f"create_atoms 1 single 0 0 {number(ra - overlap)}",
+            f"set atom 1 diameter {number(2 * ra)} density {rho_a}",
+            f"velocity all set 0 0 {number(-v0)}",
+            f"variable gap equal z[1]-{number(ra)}",
+        ]
+    rb = scalar("radius", sphere_b.radius)
+    ma, mb = scalar("mass", sphere_a.mass), scalar("mass", sphere_b.mass)
+    box = " ".join(number(x) for x in (-4.0 * (ra + rb), 4.0 * (ra + rb)) * 3)
+    return [
+        f"region box block {box}",
+        "create_box 2 box",
+        f"create_atoms 1 single {number(-ra + overlap / 2)} 0 0",
+        f"create_atoms 2 single {number(rb - overlap / 2)} 0 0",
+        f"set atom 1 diameter {number(2 * ra)} density {rho_a}",
+        f"set atom 2 diameter {number(2 * rb)} density {number(scalar('density', sphere_b.density))}",
+        "velocity all set 0 0 0",
+        f"set atom 1 vx {number(v0 * mb / (ma + mb))}",
+        f"set atom 2 vx {number(-v0 * ma / (ma + mb))}",
+        f"variable gap equal x[2]-x[1]-{number(ra + rb)}",
+    ]
+
+
+def _input(model, sphere_a, sphere_b, wall, v0, limit_damping, dt, steps, overlap) -> str:
+    atoms = _geometry(sphere_a, sphere_b, wall, v0, overlap)
+    if wall is None:
+        contact = pair_commands(model, sphere_a, sphere_b, limit_damping=limit_damping)
+    else:
+        contact = wall_commands(model, sphere_a, wall, lo=0.0, limit_damping=limit_damping)
+    skin = 0.1 * scalar("radius", sphere_a.radius)
+    lines = [
+        "units si",
+        "atom_style sphere",
+        "atom_modify map array",
+        "boundary f f f",
+        *atoms,
+        contact.rstrip("\n"),
+        f"neighbor {number(skin)} bin",
+        "neigh_modify delay 0 every 1 check yes",
+        f"timestep {number(dt)}",
+        "fix integrate all nve/sphere",
+        "fix separated all halt 1 v_gap > 0.0 error continue",
+        f"run {steps}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _run_once(text, wall, v0, dt, overlap) -> tuple[float, float, int]:
+    """(restitution, contact time, steps) of one run of `text` in a fresh LAMMPS instance."""
+    lmp = lammps_instance()
+    try:
+        lmp.commands_string(text)
+        steps = int(lmp.extract_global("ntimestep"))
+        gap = float(lmp.extract_variable("gap"))
+        ids = [int(lmp.extract_atom("id")[i]) for i in range(lmp.get_natoms())]
+        v = lmp.extract_atom("v")
+        if wall is not None:
+            rate = v[0][2]  # the gap's rate, m/s
+        else:
+            va, vb = (v[ids.index(n)][0] for n in (1, 2))
+            rate = vb - va
+    finally:
+        lmp.close()
+    if not gap > 0.0:
+        raise RuntimeError(f"the collision in LAMMPS did not separate within {steps} steps")
+    # After separation the gap grows at a constant rate: go back to where it was 0.
+    return rate / v0, steps * dt - gap / rate + overlap / v0, steps
+
+
+def collision(
+    model,
+    sphere_a: Material,
+    sphere_b: Material | None = None,
+    *,
+    wall: Material | None = None,
+    v0: float = 1.0,
+    steps_per_contact: int = 100_000,
+) -> LammpsCollision:
+    """Run one head-on collision in LAMMPS (in this process) from the exported commands.
+
+    Two spheres (`sphere_a` of type 1, `sphere_b` of type 2) approach along x at relative speed
+    `v0` with zero total momentum, from [`pair_commands`][jaxcontact.lammps.pair_commands]; or,
+    with `wall`, `sphere_a` falls onto a wall at z = 0 (no gravity) from
+    [`wall_commands`][jaxcontact.lammps.wall_commands]. Velocity-Verlet (`fix nve/sphere`) at the
+    time step dt = t_el/`steps_per_contact`, where t_el is the closed-form contact time of the
+    model's spring alone at v0 ([`elastic_contact_time`][jaxcontact.lammps.elastic_contact_time]).
+    The spheres start touching (an overlap of 1e-8 of the elastic length, corrected for), and
+    `fix halt` stops the run at the first step after separation; the contact time is the
+    separation instant found by going back at the final speed. Each run takes about 0.1 s at the
+    default 10^5 steps per contact.
+
+    LAMMPS evaluates the velocity-dependent damping at Verlet's half-step velocity, so the
+    restitution and the contact time converge at first order in dt: at 10^5 steps per contact
+    they agree with [`collide`][jaxcontact.collide] to 2e-6 and 6e-6 for every model tested (see
+    the docs' table), at 10^4 to 2e-5 and 6e-5.
+
+    **Arguments:**
+
+    - `model`: a force model (SI units); `sphere_a`, `sphere_b`, `wall`: [`Material`][jaxcontact.Material]s.
+        `sphere_b` defaults to `sphere_a`; give `wall` instead for a sphere-on-wall collision.
+    - `v0`: the impact (approach) velocity, m/s.
+    - `steps_per_contact`: time steps per elastic contact time (≥ 100).
+
+    **Returns:** a [`LammpsCollision`][jaxcontact.lammps.LammpsCollision] (restitution, the one
+    under `limit_damping`, contact times in s).
+
+    **Raises:** `ValueError` for bad input, `LammpsNotInstalled` (an `ImportError`) without LAMMPS,
+    `RuntimeError` when the collision does not separate (within 50 elastic contact times).
+    """
+    if wall is not None and sphere_b is not None:
+        raise ValueError("give `sphere_b` (two spheres) or `wall` (a sphere on a wall), not both")
+    v0 = scalar("v0", v0)
+    if not v0 > 0:
+        raise ValueError(f"`v0` must be > 0 (m/s), got {v0!r}")
+    if not (isinstance(steps_per_contact, int) and steps_per_contact >= 100):
+        raise ValueError(f"`steps_per_contact` must be an integer ≥ 100, got {steps_per_contact!r}")
+    sphere_b = sphere_a if sphere_b is None and wall is None else sphere_b
+    contact = (
+        Contact.sphere_wall(sphere_a, wall) if wall is not None else Contact.sphere_sphere(sphere_a, sphere_b)
+    )
+    t_el = elastic_contact_time(model, contact, v0)
+    dt = t_el / steps_per_contact
+    k, alpha, *_ = power_law(model, contact)
+    overlap = INITIAL_OVERLAP * (scalar("mass", contact.mass) * v0**2 / k) ** (1.0 / (1.0 + alpha))
+    runs = []
+    for limit in (False, True):
+        text = _input(model, sphere_a, sphere_b, wall, v0, limit, dt, 50 * steps_per_contact, overlap)
+        runs.append((text, *_run_once(text, wall, v0, dt, overlap)))
+    (text, e, t_c, steps), (_, e_limited, t_limited, _) = runs
+    return LammpsCollision(e, e_limited, t_c, t_limited, dt, steps, text)
