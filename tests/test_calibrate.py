@@ -127,7 +127,7 @@ def test_starting_model_is_exact_for_tsuji(materials):
         (dict(restitution=[0.9]), "matching shapes"),
         (dict(sigma=[0.01, 0.0]), "`sigma` must be finite and > 0"),
         (dict(v0=[]), "non-empty 1-D"),
-        (dict(method="newton"), "`method` must be 'optax' or 'lm'"),
+        (dict(method="newton"), "`method` must be 'optax', 'lm' or 'master'"),
         (dict(gradients="sideways"), "`gradients`"),
         (dict(steps=0), "`steps` must be a positive integer"),
         (dict(tol=-1.0), "`tol`"),

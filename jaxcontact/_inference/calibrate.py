@@ -16,6 +16,7 @@ dashpot has its own).
 """
 
 from collections.abc import Callable, Sequence
+import dataclasses
 import math
 
 import jax
@@ -26,6 +27,8 @@ from jaxtyping import ArrayLike
 import numpy as np
 import optax
 
+from .._collide import collide
+from .._master.tables import table_for
 from .._physics.contact import Contact
 from .._physics.models import AbstractForceModel
 from .._scaling import lam_per_damping
@@ -90,6 +93,8 @@ def calibrate_batch(
     )
     _check_batching_arguments(mesh, solver_options, optimizer, method)
     models, contacts, checked = _datasets(models, contacts, v0, restitution, sigma)
+    if method == "master":
+        config = dataclasses.replace(config, table=_master_table(models[0]))
     dtype = jnp.result_type(float) if dtype is None else dtype
     batch, padded_sigma = _pad_datasets(checked, dtype)
     contacts = [cast(c, dtype) for c in contacts]
@@ -99,7 +104,12 @@ def calibrate_batch(
     family = jtu.tree_map(stack, *[f for _, f in encoded])
     contact = jtu.tree_map(stack, *contacts)
     out = fit_batch(theta0, family, contact, batch, config, mesh)
-    fitted_model = jtu.tree_map(stack, *[decode(m, t) for m, t in zip(models, out.theta, strict=True)])
+    fitted = [decode(m, t) for m, t in zip(models, out.theta, strict=True)]
+    fitted_model = jtu.tree_map(stack, *fitted)
+    if method == "master":
+        ode_difference = _ode_difference(fitted, contacts, batch, out.fitted)
+    else:
+        ode_difference = jnp.full(out.loss.shape, jnp.nan, dtype)
     return Calibration(
         model=fitted_model,
         contact=contact,
@@ -118,7 +128,31 @@ def calibrate_batch(
         identifiable=out.identifiable,
         num_steps=out.num_steps,
         loss_history=out.history[:, : int(config.steps)],
+        ode_difference=ode_difference,
     )
+
+
+def _master_table(model: AbstractForceModel) -> str:
+    """The bundled master table `method="master"` fits `model` on (found by its exponents);
+    `ValueError` where none serves it, or where the table's γ is fixed but the model's is free."""
+    table = table_for(model)
+    if len(type(model).free_parameters) == 2 and table.exponents[2] is not None:
+        raise ValueError(
+            f"method='master' cannot fit the velocity exponent of {type(model).__name__}: the "
+            f"{table.name} table has a fixed γ = {table.exponents[2]}; use method='lm'"
+        )
+    return table.name
+
+
+def _ode_difference(fitted, contacts, batch, master_restitution):
+    """max |e_ODE - e_master| over each dataset's points at its fitted model (the ODE solve at the
+    defaults): how far the master curve's fit is from what the solve says."""
+    out = []
+    for i, (model, contact) in enumerate(zip(fitted, contacts, strict=True)):
+        ode = collide(model, contact, batch.v0[i]).restitution
+        gap = jnp.where(batch.mask[i], jnp.abs(ode - master_restitution[i]), 0.0)
+        out.append(jnp.max(gap))
+    return jnp.stack(out)
 
 
 def _check_batching_arguments(mesh, solver_options, optimizer, method):
@@ -133,8 +167,10 @@ def _check_batching_arguments(mesh, solver_options, optimizer, method):
 
 def _config(method, optimizer, steps, tol, gradients, progress, dtype, weighted, solver_options) -> Config:
     """The checked fitting configuration (`Config`)."""
-    if method not in ("optax", "lm"):
-        raise ValueError(f"`method` must be 'optax' or 'lm', got {method!r}")
+    if method not in ("optax", "lm", "master"):
+        raise ValueError(f"`method` must be 'optax', 'lm' or 'master', got {method!r}")
+    if method == "master" and {k: v for k, v in solver_options.items() if k != "adjoint"}:
+        raise ValueError("method='master' takes no solver options (it reads the master tables)")
     if gradients not in ("forward", "reverse"):
         raise ValueError(f"`gradients` must be 'forward' or 'reverse', got {gradients!r}")
     if steps is None:
@@ -238,11 +274,16 @@ def calibrate(
     - `sigma`: its standard errors (dimensionless), or `None`. Given, residuals are weighted by
         1/σ and the covariance is absolute; otherwise it is scaled by the residual variance.
     - `method`: `"optax"` (default): an optax optimiser on the loss Σr². `"lm"`: optimistix's
-        Levenberg-Marquardt on the residuals r.
+        Levenberg-Marquardt on the residuals r. `"master"`: Levenberg-Marquardt with the
+        restitution read from the model's master table ([`load_tables`][jaxcontact.load_tables])
+        instead of solved: the same loss, statistics and diagnosis in milliseconds a step, for the
+        models and the range the tables serve (a point outside it ends the fit with its reason).
+        At the optimum the restitution is recomputed by the ODE solve, and the largest difference
+        is `Calibration.ode_difference`. No solver options apply.
     - `optimizer`: an optax `GradientTransformation` for `method="optax"`; default `optax.lbfgs()`
         (with its zoom line search: no learning rate to tune, and superlinear convergence on these
         smooth, few-parameter problems). Pass the same instance again to reuse the compilation.
-    - `steps`: the iteration budget (default 200 for optax, 100 for lm).
+    - `steps`: the iteration budget (default 200 for optax, 100 for lm and master).
     - `tol`: the tolerance on the parameters (log μ, n, ...): the fit stops, converged, when the
         Gauss-Newton step at the current point is below `tol·(1 + max|θ|)`, or below 1e-3 of each
         parameter's standard error.

@@ -43,6 +43,7 @@ _ARRAYS = {
     "identifiable": "identifiable",
     "num_steps": "num_steps",
     "loss_history": "loss_history",
+    "ode_difference": "ode_difference",
 }
 _CONTACT = {"mass": "mass_kg", "radius": "radius_m", "modulus": "modulus_pa"}
 
@@ -102,7 +103,10 @@ class Calibration(eqx.Module):
         finite and every simulated collision separating. `status` is the code behind it and `reason`
         says it in words.
     - `num_steps`: the optimiser's iterations; `loss_history`: the loss at each (NaN after the end).
-    - `method`: `"optax"` or `"lm"`.
+    - `method`: `"optax"`, `"lm"` or `"master"`.
+    - `ode_difference`: for `method="master"`, the largest |e_ODE - e_master| over the data at the
+        fitted parameters: the fitted model's restitution recomputed by the ODE solve at the
+        defaults, against the master curve's (dimensionless). NaN for the other methods.
     """
 
     model: AbstractForceModel
@@ -122,6 +126,7 @@ class Calibration(eqx.Module):
     identifiable: Bool[Array, "*batch"]
     num_steps: Int[Array, "*batch"]
     loss_history: Float[Array, "*batch steps"]
+    ode_difference: Float[Array, "*batch"] | None = None
 
     @property
     def converged(self) -> Bool[Array, "*batch"]:
@@ -217,10 +222,13 @@ class Calibration(eqx.Module):
                 for name, (value, error) in self.parameters().items()
             },
         }
-        out |= {key: _encode(getattr(self, name)) for name, key in _ARRAYS.items()}
+        arrays = {name: getattr(self, name) for name in _ARRAYS}
+        if arrays["ode_difference"] is None:
+            arrays["ode_difference"] = np.asarray(np.nan, np.asarray(self.loss).dtype)
+        out |= {key: _encode(arrays[name]) for name, key in _ARRAYS.items()}
         if np.all(np.isnan(np.asarray(self.sigma))):
             out["sigma"] = None
-        out["dtypes"] = {name: str(np.asarray(getattr(self, name)).dtype) for name in _ARRAYS}
+        out["dtypes"] = {name: str(np.asarray(arrays[name]).dtype) for name in _ARRAYS}
         out |= {
             "converged": bool(self.converged),
             "reason": self.reason,
@@ -250,6 +258,8 @@ class Calibration(eqx.Module):
         if d.get("model") not in _MODEL_CLASSES:
             raise ValueError(f"unknown model class {d.get('model')!r}; known: {', '.join(_MODEL_CLASSES)}")
         model_class = _MODEL_CLASSES[d["model"]]
+        if "ode_difference" not in d:  # written before the field existed
+            d = d | {"ode_difference": None, "dtypes": d.get("dtypes", {}) | {"ode_difference": "float64"}}
         try:
             dtypes = {name: d["dtypes"][name] for name in _ARRAYS}
             fields = [d["model_fields"][f.name] for f in dataclasses.fields(model_class)]
@@ -285,4 +295,7 @@ class Calibration(eqx.Module):
         )
         if not bool(self.identifiable):
             lines.append("  the parameters are not identifiable from these data (singular JᵀJ)")
+        if self.ode_difference is not None and np.isfinite(float(self.ode_difference)):
+            gap = float(self.ode_difference)
+            lines.append(f"  fitted on the master curve; the ODE solve differs by {gap:.2g} in e")
         return "\n".join(lines)

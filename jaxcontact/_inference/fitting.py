@@ -15,6 +15,7 @@ from jaxtyping import Array
 import optax
 import optimistix as optx
 
+from .._master.evaluate import restitution_on_table
 from .._physics.contact import Contact
 from .._physics.models import AbstractForceModel, PowerLaw
 from .._solve.options import SolverOptions
@@ -29,6 +30,7 @@ STATUS = (
     "a simulated collision did not separate at the fitted parameters",
     "the power-law index left its valid range (0 < n ≤ 5 for NonNewtonianDashpot, γ > 0 for PowerLaw); "
     "the starting model is returned",
+    "a fitted collision lies outside the master table's range (fit with method='lm' or 'optax')",
 )
 
 
@@ -129,7 +131,8 @@ class Data(eqx.Module):
 
 class Config(eqx.Module):
     """How to fit: the optimiser (`method`, `optimizer`, `steps`, `tol`), how to differentiate
-    (`gradients`), the solver options, and the progress callback."""
+    (`gradients`), the solver options, the progress callback, and, for `method="master"`, the name
+    of the bundled master table the restitution is read from (`table`)."""
 
     method: str = eqx.field(static=True)
     gradients: str = eqx.field(static=True)
@@ -140,11 +143,16 @@ class Config(eqx.Module):
     options: SolverOptions
     steps: Array
     tol: Array
+    table: str | None = eqx.field(static=True, default=None)
 
 
-def _simulate(theta, family, contact, v0, options):
-    """The model's restitution and separation flags at the velocities `v0`, at parameters θ."""
-    out = jax.vmap(collide_one, in_axes=(None, None, 0, None))(family.model(theta), contact, v0, options)
+def _simulate(theta, family, contact, v0, config):
+    """The model's restitution and separation flags (inside the table, for the master path) at the
+    velocities `v0`, at parameters θ: by the ODE solve, or on the master table `config.table`."""
+    model = family.model(theta)
+    if config.table is not None:
+        return restitution_on_table(config.table, model, contact, v0)
+    out = jax.vmap(collide_one, in_axes=(None, None, 0, None))(model, contact, v0, config.options)
     return out.restitution, out.separated
 
 
@@ -153,7 +161,7 @@ def _simulate_with_jacobian(theta, family, contact, v0, config):
     solves) or reverse mode (one backward pass), as `config.gradients` says."""
 
     def point(th, v):
-        e, separated = _simulate(th, family, contact, v[None], config.options)
+        e, separated = _simulate(th, family, contact, v[None], config)
         return e[0], (e[0], separated[0])
 
     grad = jax.jacfwd if config.gradients == "forward" else jax.jacrev
@@ -168,7 +176,7 @@ def _model_restitution(family, contact, config):
 
     @jax.custom_jvp
     def restitution(theta, v0):
-        e, separated = _simulate(theta, family, contact, v0, config.options)
+        e, separated = _simulate(theta, family, contact, v0, config)
         return e, separated.astype(theta.dtype)
 
     @restitution.defjvp
@@ -305,7 +313,7 @@ def _fit_lm(theta0, family, contact, data, config):
 
 
 def fit_one(theta0, family, contact, data, config):
-    fit = _fit_lm if config.method == "lm" else _fit_optax
+    fit = _fit_optax if config.method == "optax" else _fit_lm
     # The loops stop on `_converged` evaluated at the θ they return, with that θ's own r and J.
     theta, k, converged, history, r, J, fitted, separated = fit(theta0, family, contact, data, config)
     diverged = ~jnp.all(jnp.isfinite(theta))
@@ -316,7 +324,8 @@ def fit_one(theta0, family, contact, data, config):
     _, covariance, identifiable = statistics(r, J, data, config)
     finite = jnp.isfinite(loss) & ~diverged
     separated = jnp.all(separated | ~data.mask)
-    status = jnp.select([~finite, invalid, ~converged, ~separated], [2, 4, 1, 3], 0)
+    outside = 3 if config.table is None else 5
+    status = jnp.select([~finite, invalid, ~converged, ~separated], [2, 4, 1, outside], 0)
     return Fit(
         theta=theta,
         covariance=covariance,

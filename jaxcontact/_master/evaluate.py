@@ -35,6 +35,27 @@ def collide_master(model: AbstractForceModel, contact: Contact, v0) -> Collision
     return out
 
 
+def restitution_on_table(name: str, model, contact, v0):
+    """(restitution, inside) of `model` at each impact velocity of the 1-D `v0` (m/s) on the bundled
+    table `name`, traceable and differentiable: where the collision lies outside the table (`inside`
+    False) the restitution is that at the nearest point of the table, not NaN, so that an optimiser
+    stepping outside still sees finite values. (For fitting: `collide` NaN-masks instead.)"""
+    table = load_tables()[name]
+    s = eqx.filter_vmap(lambda v: scale(model, contact, v))(v0)
+    inside = _inside(table, s)
+    return _dimensionless(table, s, inside).restitution, inside
+
+
+def _inside(table: MasterTable, s: Scale):
+    """Whether each collision's group lies in the range the table serves (and its inputs are valid)."""
+    n = s.gamma if table.exponents[2] is None else None
+    u = table.coordinate(jnp.log10(s.lam), n)
+    inside = s.valid & (u >= table.bounds[0][0]) & (u <= table.bounds[0][1])
+    if n is not None:
+        inside = inside & (n >= table.bounds[1][0]) & (n <= table.bounds[1][1])
+    return inside
+
+
 def _dimensionless(table: MasterTable, s: Scale, inside) -> ScaledCollision:
     """The table's dimensionless outcome at the group of `s` (moved onto the table where not
     `inside`, so that no NaN reaches a derivative of the others)."""
@@ -68,10 +89,6 @@ def _evaluate(name: str, model, contact, v0):
     table = load_tables()[name]
     s = eqx.filter_vmap(lambda v: scale(model, contact, v))(v0)
     n = s.gamma if table.exponents[2] is None else None
-    log_lam = jnp.log10(s.lam)
-    u = table.coordinate(log_lam, n)
-    inside = s.valid & (u >= table.bounds[0][0]) & (u <= table.bounds[0][1])
-    if n is not None:
-        inside = inside & (n >= table.bounds[1][0]) & (n <= table.bounds[1][1])
+    inside = _inside(table, s)
     out = assemble(s, _dimensionless(table, s, inside), inside)
-    return out, inside, log_lam, n
+    return out, inside, jnp.log10(s.lam), n
