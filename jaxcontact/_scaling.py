@@ -80,14 +80,6 @@ def scale(model: AbstractForceModel, contact: Contact, v0) -> Scale:
     return Scale(alpha, beta, gamma, lam, length, length / v0, mass * v0**2 / length, mass * v0, valid)
 
 
-def lam_per_damping(model: AbstractForceModel, contact: Contact, v0) -> Array:
-    """Λ/C at impact velocity `v0` (m/s): D^(1+β)·v0^(γ-2)/m*, in (N m^-β (m/s)^-γ)^-1. Λ is
-    proportional to C, so C = Λ / this (the inverse of a master curve, a starting point)."""
-    alpha, beta, gamma = model.exponents()
-    length = (contact.mass * v0**2 / model.stiffness(contact)) ** (1.0 / (1.0 + alpha))
-    return length ** (1.0 + beta) * v0 ** (gamma - 2.0) / contact.mass
-
-
 def elastic_max_overlap(contact: Contact, v0, stiffness=None):
     """Hertz's maximum overlap (5·m*·v0²/(4K))^(2/5), in m, for v0 in m/s (K in N m^-3/2; default
     Hertz's 4/3·E*·√R*). An upper bound on the maximum overlap of every dissipative Hertz-based model."""

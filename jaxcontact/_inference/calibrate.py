@@ -31,7 +31,7 @@ from .._collide import collide
 from .._master.tables import table_for
 from .._physics.contact import Contact
 from .._physics.models import AbstractForceModel
-from .._scaling import lam_per_damping
+from .._scaling import scale
 from .._solve.batching import check_batching
 from .._solve.options import SolverOptions
 from .._util.arrays import cast, pad
@@ -347,5 +347,5 @@ def starting_model(
     e = float(np.clip(np.median(np.asarray(restitution, float)), 0.05, 0.995))
     # Tsuji's Λ is its α_d, exactly (C = α_d·√(m*·K)), whose restitution is e at every v0.
     lam = math.sqrt(5.0) * -math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
-    damping = lam / float(lam_per_damping(unit, contact, v))
+    damping = lam / float(scale(unit, contact, v).lam)  # the unit model's Λ is Λ per unit C
     return unit.with_damping(damping)

@@ -11,14 +11,14 @@ import optimistix as optx
 
 from .._physics.contact import Contact
 from .._physics.models import AbstractForceModel, NonNewtonianDashpot
-from .._scaling import lam_per_damping
+from .._scaling import scale
 from .._util.validation import check_positive, check_range, is_concrete
 from .tables import load_tables, N0, SKEW, table_for
 
 
 def _unit_model(cls, n):
-    """The model of class `cls` with C = 1 (and index n), or `ValueError` if the class has no
-    master-curve inverse."""
+    """The model of class `cls` with C = 1 (and index n): Λ is proportional to C, so its Λ is Λ/C.
+    `ValueError` if the class has no master-curve inverse."""
     try:
         return cls.from_damping(jnp.ones(()), gamma=n)
     except (AttributeError, TypeError, ValueError):
@@ -74,7 +74,7 @@ def damping_for_restitution(cls, restitution, v0, contact: Contact, n=None) -> A
                 f"({bottom:.6g}, {top:.6g}) at this n; use jaxcontact.calibrate"
             )
     log_lam = _inverse(table.name)(e, jnp.zeros(()) if n_arr is None else n_arr)
-    return cls.from_damping(10.0**log_lam / lam_per_damping(unit, contact, v0), gamma=n_arr)
+    return cls.from_damping(10.0**log_lam / scale(unit, contact, v0).lam, gamma=n_arr)
 
 
 @functools.cache
@@ -104,7 +104,7 @@ def _inverse(name: str):
 def _log10_lam(log10_c, n, contact, v0):
     """log10 Λ of the non-Newtonian dashpot with C = 10^log10_c and index n at `v0` (m/s)."""
     unit = NonNewtonianDashpot.from_damping(1.0, gamma=n)
-    return log10_c + jnp.log10(lam_per_damping(unit, contact, v0))
+    return log10_c + jnp.log10(scale(unit, contact, v0).lam)
 
 
 def _residuals(theta, args):
