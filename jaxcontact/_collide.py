@@ -19,11 +19,11 @@ from ._util.arrays import cast, pad
 from ._util.validation import check_positive
 
 
-def prepare(model, contact, v0, solver_options: dict):
+def prepare(model, contact, v0, solver_options: dict | None):
     """Check the inputs and cast every floating leaf to the computation's dtype (that of `v0`);
-    the solver options with their tolerances traced in that dtype. (The one input path of
-    `collide`, `trajectory` and `calibrate`.)"""
-    options = SolverOptions(**solver_options)
+    the solver options with their tolerances traced in that dtype (`None` for none, as on the
+    master path). (The one input path of `collide`, `trajectory` and `calibrate`.)"""
+    options = None if solver_options is None else SolverOptions(**solver_options)
     if not isinstance(model, AbstractForceModel):
         raise TypeError(f"`model` must be a jaxcontact force model, got {type(model).__name__}")
     if not isinstance(contact, Contact):
@@ -32,7 +32,7 @@ def prepare(model, contact, v0, solver_options: dict):
     v0 = jnp.asarray(v0)
     dtype = v0.dtype if jnp.issubdtype(v0.dtype, jnp.floating) else jnp.result_type(float)
     model, contact = cast((model, contact), dtype)
-    return model, contact, v0.astype(dtype), options.traced(dtype)
+    return model, contact, v0.astype(dtype), None if options is None else options.traced(dtype)
 
 
 @eqx.filter_jit
@@ -84,11 +84,13 @@ def collide(
         `jax.jacfwd`/`jax.grad` it raises `ValueError`; differentiate without `mesh`.
     - `method`: `"ode"` (the default) solves the contact ODE. `"master"` interpolates the
         model's tabulated master curve (`data/master_tables.npz`, see [`load_tables`][]): the same
-        fields, to 1e-6 in restitution, faster (63x the ODE path for 10^5 velocities on a 2-core
-        CPU, `benchmarks/master_timing.py`) and smooth to differentiate, for
+        fields, to 1e-7 in restitution (docs/master.md, "Accuracy"), faster (about 600x the ODE
+        path for 10^5-10^6 velocities on a 2-core CPU, `benchmarks/master_timing.py`) and smooth
+        to differentiate, for
         the non-Newtonian dashpot, Kuwabara-Kono, Tsuji, Lee-Herrmann and the linear
         spring-dashpot, and any model with their exponents (a `PowerLaw`, say: tables are found
-        by exponents), inside the tables' range of Λ (and n). Outside it nothing is
+        by exponents), inside the tables' range of Λ (and n). Above the tabulated separation
+        boundary it reports `separated=False` with e = 0; elsewhere outside the range nothing is
         extrapolated: concrete inputs raise `ValueError`, traced ones give NaN with
         `separated=False`. `num_steps` is 0; `chunk_size`, `mesh` and solver options do not apply.
     - `**solver_options`: fields of [`SolverOptions`][] (`rtol`, `atol`, `solver`,
@@ -119,9 +121,9 @@ def collide(
     if method == "master":
         if solver_options or mesh is not None or chunk_size is not None:
             raise ValueError("method='master' takes no solver options, `mesh` or `chunk_size`")
-        model, contact, v0, _ = prepare(model, contact, v0, {})
+        model, contact, v0, _ = prepare(model, contact, v0, None)
         out = collide_master(model, contact, v0.reshape(-1))
-        return jtu.tree_map(lambda x: x.reshape(v0.shape), out)
+        return out if v0.ndim == 1 else jtu.tree_map(lambda x: x.reshape(v0.shape), out)
     model, contact, v0, options = prepare(model, contact, v0, solver_options)
     devices = 1 if mesh is None else mesh.size
     shape = layout(v0.size, chunk_size, devices)

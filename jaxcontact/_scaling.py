@@ -85,3 +85,33 @@ def elastic_max_overlap(contact: Contact, v0, stiffness=None):
     Hertz's 4/3·E*·√R*). An upper bound on the maximum overlap of every dissipative Hertz-based model."""
     stiffness = contact.hertz_stiffness if stiffness is None else stiffness
     return (5.0 * contact.mass * jnp.asarray(v0) ** 2 / (4.0 * stiffness)) ** 0.4
+
+
+def scale_batch(model: AbstractForceModel, contact: Contact, v0) -> tuple[Scale, Float[Array, " n"]]:
+    """The [`Scale`][jaxcontact.Scale] of one model's collisions at every impact velocity of the
+    1-D `v0` (m/s), and log10 Λ of each: [`scale`][jaxcontact.scale] at v0 = 1 m/s once, carried to
+    each v0 by its exact power laws, D ∝ v0^(2/(1+α)), T = D/v0, F₀ = m*·v0²/D and
+    Λ ∝ v0^(γ - 2 + 2(1+β)/(1+α)). The same as `jax.vmap` of `scale` to rounding, for one
+    logarithm and three exponentials per collision (the master path's cost is mostly this).
+    """
+    one = scale(model, contact, jnp.ones((), jnp.result_type(float)))
+    v0 = jnp.asarray(v0)
+    ok = jnp.isfinite(v0) & (v0 > 0)
+    log_v = jnp.log(jnp.where(ok, v0, 1.0))
+    p = 2.0 / (1.0 + one.alpha)
+    q = one.gamma - 2.0 + (1.0 + one.beta) * p
+    length = one.length * jnp.exp(p * log_v)
+    time = one.time * jnp.exp((p - 1.0) * log_v)
+    full = lambda x: jnp.broadcast_to(x, v0.shape)  # noqa: E731
+    batch = Scale(
+        alpha=one.alpha,
+        beta=one.beta,
+        gamma=one.gamma,
+        lam=one.lam * jnp.exp(q * log_v),
+        length=length,
+        time=time,
+        force=one.force * jnp.exp((2.0 - p) * log_v),
+        momentum=one.momentum * jnp.where(ok, v0, 1.0),
+        valid=full(one.valid) & ok,
+    )
+    return batch, jnp.log10(one.lam) + q * log_v / jnp.log(10.0)

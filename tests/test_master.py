@@ -14,15 +14,14 @@ FIELDS = ("restitution", "contact_time", "repulsive_time", "max_overlap", "max_f
 
 
 def _fresh_points(name, count, seed):
-    """Random (log10 Λ, n) inside the table, off its grid."""
+    """Random (log10 Λ, n) in the range the table serves, off its grid (uniform in its first
+    coordinate, so graded towards the separation boundary as the grid is)."""
     table = TABLES[name]
     rng = np.random.default_rng(seed)
     (lo, hi), *rest = table.bounds
-    u = rng.uniform(lo, hi, count)
-    if not rest:
-        return u, None
-    n = rng.uniform(*rest[0], count)
-    return u + (table.log_lam_bounds(n)[0] - lo), n
+    x = rng.uniform(lo, hi, count)
+    n = rng.uniform(*rest[0], count) if rest else None
+    return np.asarray(table.log_lam(jnp.asarray(x), None if n is None else jnp.asarray(n))), n
 
 
 def _models_at(name, x, n, contact, v0):
@@ -37,6 +36,8 @@ def _models_at(name, x, n, contact, v0):
 
 
 CONTACT = jc.Contact(2.6e-4, 2e-3, 1.1e11)
+# The tables' own solve (near the separation boundary a creeping overlap needs more steps).
+REFERENCE = dict(TIGHT, max_steps=16384)
 
 
 @jax.jit
@@ -44,7 +45,7 @@ def _ode(alpha, beta, gamma, damping, stiffness, v0):
     """The same collisions as `PowerLaw` models with traced exponents: one compilation for all."""
 
     def one(a, b, g, c, k, v):
-        return jc.collide(jc.PowerLaw(a, b, g, c, k), CONTACT, v, **TIGHT)
+        return jc.collide(jc.PowerLaw(a, b, g, c, k), CONTACT, v, **REFERENCE)
 
     return jax.vmap(one)(alpha, beta, gamma, damping, stiffness, v0)
 
@@ -55,12 +56,15 @@ def _as_power_law(model, x):
     return full(pl.alpha), full(pl.beta), full(pl.gamma), full(pl.damping), full(pl.stiffness_)
 
 
+COUNT = 256
+
+
 @pytest.fixture(scope="module")
 def fresh():
-    """For every table: 64 fresh points, the master path's and the ODE's collisions there."""
+    """For every table: 256 fresh points, the master path's and the ODE's collisions there."""
     cases, args = {}, []
     for name in TABLES:
-        x, n = _fresh_points(name, 64, seed=len(name))
+        x, n = _fresh_points(name, COUNT, seed=len(name))
         v0 = np.exp(np.random.default_rng(1).uniform(np.log(1e-3), np.log(50.0), x.size))
         model = _models_at(name, x, n, CONTACT, v0)
         cases[name] = (model, v0)
@@ -69,19 +73,28 @@ def fresh():
     out = {}
     for k, (name, (model, v0)) in enumerate(cases.items()):
         fast = jax.vmap(lambda m, v: jc.collide(m, CONTACT, v, method="master"))(model, jnp.asarray(v0))
-        out[name] = (fast, jax.tree.map(lambda a, k=k: a[64 * k : 64 * (k + 1)], slow))
+        out[name] = (fast, jax.tree.map(lambda a, k=k: a[COUNT * k : COUNT * (k + 1)], slow))
     return out
 
 
 @pytest.mark.parametrize("name", list(TABLES))
 def test_master_matches_the_ode_at_fresh_points(fresh, name):
-    """Restitution within 1e-6 of a tight ODE solve (the other fields within 5e-4 relative) at
-    64 random points of the table's range that are not table points."""
+    """At 256 random points of each table's range that are not table points: restitution within
+    1e-7 of a tight ODE solve, the times and overlap within 1e-5 relative, the peak force within
+    2e-3 (it has kinks); for the non-Newtonian dashpot at n < 0.55, where the upper edge bends
+    from the physical boundary to its line, within 2e-6 and 2e-5 (docs/master.md, "Accuracy")."""
     fast, slow = fresh[name]
     assert np.all(np.asarray(slow.separated)) and np.all(np.asarray(fast.separated))
-    np.testing.assert_allclose(fast.restitution, slow.restitution, atol=1e-6, rtol=0)
-    for field in FIELDS[1:]:
-        np.testing.assert_allclose(getattr(fast, field), getattr(slow, field), rtol=5e-4, err_msg=field)
+    _, n = _fresh_points(name, COUNT, seed=len(name))
+    bend = np.zeros(COUNT, bool) if n is None else n < 0.55
+    for where, e_tol, rel in ((~bend, 1e-7, 1e-5), (bend, 2e-6, 2e-5)):
+        np.testing.assert_allclose(fast.restitution[where], slow.restitution[where], atol=e_tol, rtol=0)
+        for field in FIELDS[1:]:
+            got, ref = np.asarray(getattr(fast, field))[where], np.asarray(getattr(slow, field))[where]
+            # The peak force (the largest of |F| at touch, at the first force peak and at the
+            # deepest overlap) has kinks where the largest changes.
+            tol = 2e-3 if field == "max_force" else rel
+            np.testing.assert_allclose(got, ref, rtol=tol, err_msg=field)
 
 
 def test_restitution_falls_strictly_with_lambda_on_every_column():
@@ -95,32 +108,85 @@ def test_restitution_falls_strictly_with_lambda_on_every_column():
 
 
 def test_gradients_match_the_ode_path(table3):
-    """∂e/∂(ln μ, n) of the master path against the ODE path's forward-mode derivatives (the
-    spline's derivative is accurate to about 2e-5, its h³ term)."""
+    """∂e/∂(ln μ, n) of the master path against the ODE path's exact forward derivatives (issue
+    8), within 1e-6: on the SS sphere's Table 3 model, and at n = 0.7 and 2.8 on a light one;
+    ∂e/∂ln C of Kuwabara-Kono, Tsuji and Lee-Herrmann within 1e-7."""
     contact, true, _ = table3["SS"]
-    v0 = jnp.asarray(V0[::3])
+    light = jc.Contact(6.1e-6, 0.9e-3, 3.3e9)
+    v0 = jnp.geomspace(0.05, 20.0, 7)
 
-    def e(theta, method, **kw):
+    def e(theta, contact, method, **kw):
         model = jc.NonNewtonianDashpot(jnp.exp(theta[0]), theta[1])
         return jc.collide(model, contact, v0, method=method, **kw).restitution
 
-    theta = jnp.array([np.log(true.mu), true.n])
-    fast = jax.jacfwd(lambda t: e(t, "master"))(theta)
-    slow = jax.jacfwd(lambda t: e(t, "ode", **TIGHT))(theta)
-    np.testing.assert_allclose(fast, slow, rtol=1e-3, atol=5e-5)
+    for c, mu, n in ((contact, true.mu, true.n), (light, 4e3, 0.7), (light, 9e4, 2.8)):
+        theta = jnp.array([np.log(mu), n])
+        fast = jax.jacfwd(lambda t, c=c: e(t, c, "master"))(theta)
+        slow = jax.jacfwd(lambda t, c=c: e(t, c, "ode", **REFERENCE))(theta)
+        np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-6, err_msg=f"{mu}, {n}")
+    for cls, damping in ((jc.KuwabaraKono, 2e3), (jc.Tsuji, 30.0), (jc.LeeHerrmann, 5.0)):
+
+        def f(log_c, method, cls=cls, **kw):
+            return jc.collide(cls(jnp.exp(log_c)), contact, v0, method=method, **kw).restitution
+
+        fast = jax.jacfwd(lambda c: f(c, "master"))(jnp.log(damping))
+        slow = jax.jacfwd(lambda c: f(c, "ode", **REFERENCE))(jnp.log(damping))
+        np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-7, err_msg=cls.__name__)
 
 
 def test_outside_the_tables_raises_or_flags():
     model = jc.NonNewtonianDashpot(1.6e5, 1.3)
-    with pytest.raises(ValueError, match="outside the NonNewtonianDashpot table"):
-        jc.collide(model, CONTACT, jnp.array([1.0, 1e-9]), method="master")
+    with pytest.raises(ValueError, match="outside the range the NonNewtonianDashpot table serves"):
+        jc.collide(model, CONTACT, jnp.array([1.0, 1e-14]), method="master")
     with pytest.raises(ValueError, match="n in"):
         jc.collide(jc.NonNewtonianDashpot(1.6e5, 4.0), CONTACT, 1.0, method="master")
-    with pytest.raises(ValueError, match="Λ = -inf, outside the LeeHerrmann table"):  # Hertz: LH, C = 0
+    with pytest.raises(ValueError, match="Λ = -inf, outside the range the LeeHerrmann"):  # Hertz: LH, C = 0
         jc.collide(jc.Hertz(), CONTACT, 1.0, method="master")
-    traced = jax.jit(lambda v: jc.collide(model, CONTACT, v, method="master"))(jnp.array([1.0, 1e-9]))
+    traced = jax.jit(lambda v: jc.collide(model, CONTACT, v, method="master"))(jnp.array([1.0, 1e-14]))
     assert bool(traced.separated[0]) and not bool(traced.separated[1])
     assert np.isfinite(float(traced.restitution[0])) and np.isnan(float(traced.restitution[1]))
+
+
+@pytest.mark.parametrize(
+    "name, n, above",
+    [
+        ("LinearSpringDashpot", None, 0.05),
+        ("Tsuji", None, 0.05),
+        ("LeeHerrmann", None, 0.05),
+        ("KuwabaraKono", None, 0.3),
+        ("NonNewtonianDashpot", 0.3, 0.05),
+        ("NonNewtonianDashpot", 0.9, 0.1),
+    ],
+)
+def test_beyond_the_separation_boundary_it_says_so(name, n, above):
+    """Above the tabulated boundary the master path reports `separated` False and e = 0, as a
+    tight ODE solve does (the linear spring-dashpot's boundary is Λ = 2 exactly, less the
+    resolution: e = exp(-πΛ/√(4 - Λ²)) falls below 1e-8 of v0 there); between the range served
+    and the boundary it refuses."""
+    table = TABLES[name]
+    nn = None if n is None else jnp.asarray(n)
+    boundary = float(table.separation_boundary(nn))
+    if name == "LinearSpringDashpot":
+        lam = 10**boundary
+        assert 1e-9 < np.exp(-np.pi * lam / np.sqrt(4 - lam**2)) < 1.1e-8 and lam < 2
+    x = np.array([boundary + above])
+    model = _models_at(name, x, None if n is None else np.array([n]), CONTACT, np.array([1.0]))
+    model = jax.tree.map(lambda a: a[0] if jnp.ndim(a) else a, model)
+    fast = jc.collide(model, CONTACT, 1.0, method="master")
+    slow = jc.collide(model, CONTACT, 1.0, **REFERENCE)
+    assert not bool(fast.separated) and float(fast.restitution) == 0.0
+    assert not bool(slow.separated) or float(slow.restitution) <= 1e-8
+    top = float(table.log_lam_bounds(nn)[1])
+    inside = _models_at(
+        name,
+        np.array([0.5 * (top + boundary)]),
+        None if n is None else np.array([n]),
+        CONTACT,
+        np.array([1.0]),
+    )
+    inside = jax.tree.map(lambda a: a[0] if jnp.ndim(a) else a, inside)
+    with pytest.raises(ValueError, match="stops separating above"):
+        jc.collide(inside, CONTACT, 1.0, method="master")
 
 
 def test_inverse_recovers_table3_from_one_point(table3):
@@ -160,16 +226,21 @@ def test_tables_carry_their_provenance():
 
 
 @pytest.mark.slow
-def test_build_load_and_evaluate_a_tiny_table(tmp_path):
-    """`build_tables` end to end on a small grid: the file it writes loads, and its spline agrees
-    with independent tight ODE solves at points off its grid."""
-    spec = jc.TableSpec((1.5, 0.5, 1.0), (-3.0, -1.0, 0.1))
+def test_build_load_and_evaluate_a_tiny_table_bit_for_bit(tmp_path):
+    """`build_tables` end to end on a small grid, twice: the two files are identical bytes, and
+    the table loads, reaches the separation boundary and agrees with independent tight ODE
+    solves at points off its grid."""
+    spec = jc.TableSpec((1.5, 0.5, 1.0), 0.1, low=-3.0)
     lines = []
-    meta = jc.build_tables(tmp_path / "tiny.npz", log=lines.append, specs={"KuwabaraKono": spec})
-    assert meta["tables"]["KuwabaraKono"]["shape"] == [21] and lines[-1].startswith("wrote")
-    table = jc.load_tables(str(tmp_path / "tiny.npz"))["KuwabaraKono"]
-    assert table.bounds == ((-3.0, -1.0),) and table.exponents == (1.5, 0.5, 1.0)
-    x = np.array([-2.93, -2.41, -1.57, -1.06])
+    meta = jc.build_tables(tmp_path / "a.npz", log=lines.append, specs={"KuwabaraKono": spec})
+    jc.build_tables(tmp_path / "b.npz", log=lambda _: None, specs={"KuwabaraKono": spec})
+    assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
+    assert lines[-1].startswith("wrote") and meta["tables"]["KuwabaraKono"]["cap"] == 7.0
+    table = jc.load_tables(str(tmp_path / "a.npz"))["KuwabaraKono"]
+    assert table.exponents == (1.5, 0.5, 1.0)
+    lo, hi = (float(b) for b in table.log_lam_bounds())
+    assert lo <= -3.0 and abs(hi - (float(TABLES["KuwabaraKono"].separation_boundary()) - 1e-3)) < 1e-6
+    x = np.array([-2.93, -2.41, -1.57, -1.06, 0.3, 1.2])
     got = np.asarray(table(jnp.asarray(x)).restitution)
     v0 = np.full(x.shape, 1.0)
     model = _models_at("KuwabaraKono", x, None, CONTACT, v0)
@@ -182,3 +253,37 @@ def test_dict_access_to_master_values_still_works_for_one_release():
     values = table(jnp.asarray(-2.0))
     with pytest.warns(DeprecationWarning, match="values.restitution"):
         assert values["restitution"] is values.restitution
+
+
+def _paper_cases():
+    """(label, model, contact) for every Table 3 sphere on the SS plate, every Table 2 pair (with
+    the assumed sphere properties) and the four heavily damped or low-n cases of issue 17."""
+    ss = jc.material("SS")
+    cases = [
+        (f"Table 3 {abbr}", p.model(), jc.Contact.sphere_wall(jc.material(abbr), ss))
+        for abbr, p in jc.particle_wall_parameters().items()
+        if abbr in jc.materials()
+    ]
+    assumed = jc.assumed_materials()
+    for abbr, p in jc.particle_particle_parameters().items():
+        m = assumed[abbr] if abbr in assumed else jc.material(abbr)
+        cases.append((f"Table 2 {abbr}", p.model(), jc.Contact.sphere_sphere(m, m)))
+    light = jc.Contact(6.1e-6, 0.9e-3, 3.3e9)
+    for mu, n in ((310.0, 0.25), (2e3, 0.45), (9e4, 2.8), (4e3, 0.7)):
+        cases.append((f"issue 17 ({mu:g}, {n})", jc.NonNewtonianDashpot(mu, n), light))
+    return cases
+
+
+def test_the_paper_is_served_from_1e_3_to_50_m_s():
+    """Every pair of the paper's Tables 2 and 3, and the four cases of issue 17, is served by the
+    master path at every impact velocity from 1e-3 to 50 m/s (no refusal), and separates there,
+    as the ODE path says at a few of them."""
+    v0 = jnp.geomspace(1e-3, 50.0, 400)
+    labels, models, contacts = zip(*_paper_cases(), strict=True)
+    arrays = lambda tree: jax.tree.map(jnp.asarray, tree)  # noqa: E731 (one compilation for all)
+    few = v0[::57]
+    for label, model, contact in zip(labels, models, contacts, strict=True):
+        fast = jc.collide(arrays(model), arrays(contact), v0, method="master")
+        assert bool(jnp.all(fast.separated)), label
+        slow = jc.collide(arrays(model), arrays(contact), few)
+        np.testing.assert_allclose(fast.restitution[::57], slow.restitution, atol=2e-7, err_msg=label)

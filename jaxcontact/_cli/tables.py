@@ -8,8 +8,10 @@ def add_parser(subparsers) -> None:
         "tables",
         help="regenerate the master-curve tables (data/master_tables.npz) with the ODE solve",
         description="Tabulate restitution, contact times, peak overlap and force of each model as "
-        "functions of its dimensionless damping group (and n) with tight ODE solves; write an .npz with "
-        "its provenance and the interpolation error measured at every cell centre.",
+        "functions of its dimensionless damping group (and n) with tight ODE solves, up to where the "
+        "collision stops separating (found by bisection); write an .npz with its provenance and the "
+        "interpolation error measured at fresh random points. The same command rebuilds the bundled "
+        "file byte for byte.",
     )
     tables.add_argument("--out", default="data/master_tables.npz", help="the .npz to write")
     tables.set_defaults(func=run)

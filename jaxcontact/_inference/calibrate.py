@@ -28,7 +28,7 @@ import numpy as np
 import optax
 
 from .._collide import collide
-from .._master.tables import table_for
+from .._master.tables import MasterTable, table_for
 from .._physics.contact import Contact
 from .._physics.models import AbstractForceModel
 from .._scaling import scale
@@ -132,7 +132,7 @@ def calibrate_batch(
     )
 
 
-def _master_table(model: AbstractForceModel) -> str:
+def _master_table(model: AbstractForceModel) -> MasterTable:
     """The bundled master table `method="master"` fits `model` on (found by its exponents);
     `ValueError` where none serves it, or where the table's γ is fixed but the model's is free."""
     table = table_for(model)
@@ -141,7 +141,7 @@ def _master_table(model: AbstractForceModel) -> str:
             f"method='master' cannot fit the velocity exponent of {type(model).__name__}: the "
             f"{table.name} table has a fixed γ = {table.exponents[2]}; use method='lm'"
         )
-    return table.name
+    return table
 
 
 def _ode_difference(fitted, contacts, batch, master_restitution):

@@ -16,6 +16,7 @@ import optax
 import optimistix as optx
 
 from .._master.evaluate import restitution_on_table
+from .._master.tables import MasterTable
 from .._physics.contact import Contact
 from .._physics.models import AbstractForceModel, PowerLaw
 from .._solve.options import SolverOptions
@@ -131,8 +132,8 @@ class Data(eqx.Module):
 
 class Config(eqx.Module):
     """How to fit: the optimiser (`method`, `optimizer`, `steps`, `tol`), how to differentiate
-    (`gradients`), the solver options, the progress callback, and, for `method="master"`, the name
-    of the bundled master table the restitution is read from (`table`)."""
+    (`gradients`), the solver options, the progress callback, and, for `method="master"`, the
+    master table the restitution is read from (`table`, its arrays traced, not compiled in)."""
 
     method: str = eqx.field(static=True)
     gradients: str = eqx.field(static=True)
@@ -143,7 +144,7 @@ class Config(eqx.Module):
     options: SolverOptions
     steps: Array
     tol: Array
-    table: str | None = eqx.field(static=True, default=None)
+    table: MasterTable | None = None
 
 
 def _simulate(theta, family, contact, v0, config):

@@ -1,12 +1,15 @@
-"""Building the master tables with the ODE solve itself: tight tolerances, batched, with the
-interpolation error measured at every cell's centre (points not in the table)."""
+"""Building the master tables with the ODE solve itself: tight tolerances, batched; the separation
+boundary found by bisection; the interpolation error measured at fresh random points."""
 
-import datetime
+import functools
+import io
 import json
 import pathlib
 import time
+import zipfile
 
 import diffrax
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -16,87 +19,212 @@ from .._solve.phases import solve_scaled
 from .._solve.problem import Scaled
 from .._util.arrays import pad
 from .._util.files import write_atomic
-from .tables import FIELDS, make_table, MasterValues, N0, SKEW, SPECS, TableSpec
+from .splines import basis, collocation, not_a_knot
+from .tables import (
+    FIELDS,
+    GRADING,
+    make_table,
+    MasterTable,
+    MasterValues,
+    n_coordinate,
+    N_SHIFT,
+    SPECS,
+    stretch,
+    TableSpec,
+    unstretch,
+)
 
-TIGHT = dict(rtol=1e-12, atol=1e-14, max_steps=4096)
+TIGHT = dict(rtol=1e-12, atol=1e-14, max_steps=16384)
+# The ODE path at its defaults calls a collision separated when δ returns to 0 within its time
+# budget at a rebound speed above 100·atol (float64: 1e-8 of v0); the boundary tabulated is that.
+RESOLVED = 100 * 1e-10
+BUDGET = SolverOptions().max_scaled_time
+FRESH_POINTS = {1: 400, 2: 2000}
 
 
 def _grid(lo, hi, step):
     return np.linspace(lo, hi, int(round((hi - lo) / step)) + 1)
 
 
-def _solve_grid(exponents, log_lam, n, options) -> tuple[MasterValues, np.ndarray]:
-    """The dimensionless fields at each (log10 Λ, n) by the ODE solve (batched, float64), and
-    whether each collision separated."""
+@functools.cache
+def _runner(exponents: tuple):
+    """One compiled batched solve per set of exponents (shared by the bisection and the grid)."""
     alpha, beta, gamma = exponents
 
-    @jax.jit
-    def run(x, g):
+    @eqx.filter_jit
+    def run(x, g, options):
         def one(x, g):
             problem = Scaled(alpha, beta, g if gamma is None else gamma, 10.0**x)
             s = solve_scaled(problem, options, jnp.float64)
-            return MasterValues(*(getattr(s, f) for f in FIELDS)), s.separated
+            ok = s.separated & (s.restitution > RESOLVED) & (s.contact_time < BUDGET)
+            return MasterValues(*(getattr(s, f) for f in FIELDS)), ok
 
         return jax.lax.map(lambda a: jax.vmap(one)(*a), (x, g), batch_size=None)
 
-    x, g = (np.asarray(a, float).reshape(-1) for a in (log_lam, n))
+    return run
+
+
+def _solve(exponents, log_lam, n, options) -> tuple[MasterValues, np.ndarray]:
+    """The dimensionless fields at each (log10 Λ, n) by the ODE solve (batched, float64), and
+    whether each collision separated as the ODE path at its defaults would call it."""
+    x, g = (np.broadcast_to(np.asarray(a, float), np.shape(log_lam)).reshape(-1) for a in (log_lam, n))
     width = 256
     size = -(-x.size // width) * width
     xs, gs = (pad(a, size).reshape(-1, width) for a in (x, g))
-    out = run(jnp.asarray(xs), jnp.asarray(gs))
-    return jax.tree.map(lambda a: np.asarray(a).reshape(-1)[: x.size], out)
+    out = _runner(tuple(exponents))(jnp.asarray(xs), jnp.asarray(gs), options)
+    return jax.tree.map(lambda a: np.asarray(a).reshape(-1)[: x.size].reshape(np.shape(log_lam)), out)
 
 
-def _points(spec: TableSpec, axes):
-    """(first-axis coordinate u as log10 Λ, γ) on the mesh of `axes`, and the mesh's shape."""
-    mesh = np.meshgrid(*axes, indexing="ij")
-    if spec.n_axis is None:
-        return mesh[0], np.ones_like(mesh[0]), mesh
-    return mesh[0] + SKEW * (mesh[1] - N0), mesh[1], mesh
+def _boundary(exponents, n, options, lo=-3.0, hi=10.0, steps=32) -> np.ndarray:
+    """The log10 Λ at each n above which the collision does not separate (bisection; `hi` where
+    it separates up to `hi`)."""
+    n = np.asarray(n, float)
+    lo, hi = np.full(n.shape, lo), np.full(n.shape, hi)
+    top = _solve(exponents, hi, n, options)[1]
+    for _ in range(steps):
+        mid = 0.5 * (lo + hi)
+        ok = _solve(exponents, mid, n, options)[1]
+        lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
+    return np.where(top, hi, lo)
+
+
+def _anchor(spec: TableSpec, n_sites, boundary_sites, n_fine, boundary_fine) -> np.ndarray:
+    """The upper edge A at each n site: the boundary up to `spec.physical_n`, the line
+    `spec.line` from its n1 on, a cubic (Hermite) in between. `RuntimeError` if the spline through
+    the sites comes within `gap` of the boundary anywhere between them."""
+    n_phys = spec.physical_n
+    n1, a1, slope = spec.line
+    k = int(np.argmin(np.abs(n_sites - n_phys)))
+    a0, s0 = (
+        boundary_sites[k] - 3 * spec.gap,
+        (boundary_sites[k + 1] - boundary_sites[k - 1]) / (n_sites[k + 1] - n_sites[k - 1]),
+    )
+    h = n1 - n_phys
+    t = np.clip((n_sites - n_phys) / h, 0.0, 1.0)
+    bridge = (
+        (2 * t**3 - 3 * t**2 + 1) * a0
+        + (t**3 - 2 * t**2 + t) * h * s0
+        + (-2 * t**3 + 3 * t**2) * a1
+        + (t**3 - t**2) * h * slope
+    )
+    anchor = np.where(
+        n_sites <= n_phys,
+        boundary_sites - 3 * spec.gap,
+        np.where(n_sites >= n1, a1 + slope * (n_sites - n1), bridge),
+    )
+    m_sites = n_coordinate(n_sites, np)
+    i, b = basis(not_a_knot(m_sites), n_coordinate(n_fine, np), xp=np)
+    c = np.linalg.solve(collocation(m_sites), anchor)
+    spline = np.sum(b * c[i[None] - 3 + np.arange(4)[:, None]], axis=0)
+    served = (n_fine >= spec.n_axis[0]) & (n_fine <= spec.n_axis[1])
+    excess = np.where(served, spline - (boundary_fine - 0.5 * spec.gap), -np.inf)
+    if np.max(excess) > 0:
+        k = int(np.argmax(excess))
+        raise RuntimeError(
+            f"the table's upper edge comes within {spec.gap / 2} of the separation boundary at n = "
+            f"{n_fine[k]:.4g} (by {excess[k]:.3g}): lower `line`"
+        )
+    return anchor
+
+
+def _axes(spec: TableSpec, anchor_max):
+    """(the x grid, the x range served): uniform in x from below `spec.low` to `spec.gap` under
+    the upper edge, `edge_cells` beyond the range served on each side."""
+    h, e = spec.step, spec.edge_cells
+    hi = float(stretch(-spec.gap, np))
+    count = int(np.ceil((hi - float(stretch(spec.low - anchor_max, np))) / h))
+    return hi + h * np.arange(-count - e, e + 1), (hi - count * h, hi)
 
 
 def _build_one(name: str, spec: TableSpec, options, log):
     """(the arrays to store, the table's metadata) for one table."""
     t = time.perf_counter()
-    axes = [_grid(*spec.axis)] + ([] if spec.n_axis is None else [_grid(*spec.n_axis)])
-    log_lam, gamma, mesh = _points(spec, axes)
-    out, separated = _solve_grid(spec.exponents, log_lam, gamma, options)
-    if not np.all(separated):
-        raise RuntimeError(f"{name}: {int(np.sum(~separated))} table points did not separate")
-    values = {f: getattr(out, f).reshape(mesh[0].shape) for f in FIELDS}
-    edges = spec.edges + (0.0,) * (len(axes) - len(spec.edges))
-    table = make_table(name, spec.exponents, axes, values, edges)
-    # Accuracy: every cell's centre (log10 Λ, and n) against the ODE.
-    centres = [0.5 * (a[1:] + a[:-1]) for a in axes]
-    centres = [c[(c >= lo) & (c <= hi)] for c, (lo, hi) in zip(centres, table.bounds, strict=True)]
-    c_lam, c_gamma, c_mesh = _points(spec, centres)
-    ref, _ = _solve_grid(spec.exponents, c_lam, c_gamma, options)
-    got = table(jnp.asarray(c_lam), None if spec.n_axis is None else jnp.asarray(c_mesh[1]))
-    errors = {
-        f: float(np.max(np.abs(np.asarray(getattr(got, f)) - getattr(ref, f).reshape(c_lam.shape))))
-        for f in FIELDS
-    }
-    arrays = {f"{name}/{a}": x for a, x in zip(["log10_lambda", "n"], axes, strict=False)}
+    two_d = spec.n_axis is not None
+    if two_d:
+        lo, hi, hm = (n_coordinate(spec.n_axis[0], np), n_coordinate(spec.n_axis[1], np), spec.n_axis[2])
+        count = int(np.ceil((hi - lo) / hm))  # uniform in m from lo, to hi or just beyond
+        m_sites = lo + hm * np.arange(-spec.edge_cells, count + spec.edge_cells + 1)
+        n_sites = np.exp(m_sites) - N_SHIFT
+        n_fine = np.exp(np.linspace(m_sites[0], m_sites[-1], 2 * m_sites.size - 1)) - N_SHIFT
+        b_fine = _boundary(spec.exponents, n_fine, options)
+        anchor = _anchor(spec, n_sites, b_fine[::2], n_fine, b_fine)
+        boundary = (n_fine, b_fine)
+        anchor_max = float(np.max(anchor))
+    else:
+        b_fine = _boundary(spec.exponents, np.ones(1), options)
+        anchor = np.asarray(min(float(b_fine[0]), spec.cap))
+        boundary, anchor_max, n_sites = b_fine[0], float(anchor), None
+    log(f"  {name:20s} separation boundary found ({time.perf_counter() - t:.0f} s)")
+    x_sites, x_served = _axes(spec, anchor_max)
+    axes = [x_sites] + ([n_sites] if two_d else [])
+    edges = (x_served,) + ((tuple(spec.n_axis[:2]),) if two_d else ())
+    mesh = np.meshgrid(*axes, indexing="ij")
+    log_lam = (anchor[None, :] if two_d else anchor) + unstretch(mesh[0], np)
+    gamma = mesh[1] if two_d else np.ones_like(log_lam)
+    out, ok = _solve(spec.exponents, log_lam, gamma, options)
+    if not np.all(ok):
+        raise RuntimeError(f"{name}: {int(np.sum(~ok))} table points did not separate")
+    values = {f: getattr(out, f) for f in FIELDS}
+    table = make_table(name, spec.exponents, axes, values, edges, anchor, boundary, spec.cap)
+    errors = _fresh_errors(table, spec, options)
+    arrays = {f"{name}/x": x_sites, f"{name}/anchor": np.asarray(anchor)}
+    arrays |= {f"{name}/n": n_sites} if two_d else {}
+    arrays |= {f"{name}/boundary_n": boundary[0], f"{name}/boundary": boundary[1]} if two_d else {}
+    arrays |= {} if two_d else {f"{name}/boundary": np.asarray(boundary)}
     arrays |= {f"{name}/{f}": values[f] for f in FIELDS}
     meta = {
         "exponents": list(spec.exponents),
-        "axes": ["log10_lambda"] + ([] if spec.n_axis is None else ["n"]),
-        "first_axis": "log10 Lambda" if spec.n_axis is None else f"log10 Lambda - {SKEW} (n - {N0})",
+        "axes": ["x"] + (["n"] if two_d else []),
+        "first_axis": f"x = zeta - {GRADING} ln(-zeta), zeta = log10 Lambda - A(n) (the upper edge)",
         "shape": list(mesh[0].shape),
-        "range_served": [list(b) for b in table.bounds],
-        "max_error_at_cell_centres": errors,
+        "range_served": [list(b) for b in edges],
+        "log10_lambda_served": [spec.low, "A(n) - gap"],
+        "cap": spec.cap,
+        "gap": spec.gap,
+        "max_error_at_fresh_points": errors,
     }
     log(
-        f"  {name:20s} grid {'x'.join(map(str, mesh[0].shape)):>7s}: max |error| at cell centres "
-        f"e {errors['restitution']:.1e}, contact time {errors['contact_time']:.1e} T "
+        f"  {name:20s} grid {'x'.join(map(str, mesh[0].shape)):>8s}: at {FRESH_POINTS[len(axes)]} fresh "
+        f"points max |error| e {errors['restitution']:.1e}, times {errors['contact_time']:.1e} rel "
         f"({time.perf_counter() - t:.0f} s)"
     )
     return arrays, meta
 
 
+def _fresh_errors(table: MasterTable, spec: TableSpec, options) -> dict:
+    """The largest error of each field at random points of the range served against the ODE:
+    absolute for the restitutions, relative for the others."""
+    rng = np.random.default_rng(0)
+    count = FRESH_POINTS[len(table.axes)]
+    x = rng.uniform(*table.edges[0], count)
+    n = rng.uniform(*table.edges[1], count) if len(table.axes) == 2 else None
+    log_lam = np.asarray(table.log_lam(jnp.asarray(x), None if n is None else jnp.asarray(n)))
+    ref, _ = _solve(spec.exponents, log_lam, np.ones(count) if n is None else n, options)
+    got = table.at(jnp.asarray(x), None if n is None else jnp.asarray(n))
+    errors = {}
+    for f in FIELDS:
+        a, b = np.asarray(getattr(got, f)), getattr(ref, f)
+        scale = 1.0 if f.startswith("restitution") else np.abs(b)
+        errors[f] = float(np.max(np.abs(a - b) / scale))
+    return errors
+
+
+def _write_npz(f, arrays: dict) -> None:
+    """An .npz (as `np.savez_compressed`) with fixed member times, so that equal arrays give an
+    identical file."""
+    with zipfile.ZipFile(f, "w", compression=zipfile.ZIP_DEFLATED) as z:
+        for key in sorted(arrays):
+            buffer = io.BytesIO()
+            np.lib.format.write_array(buffer, np.asarray(arrays[key]), allow_pickle=False)
+            info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            z.writestr(info, buffer.getvalue())
+
+
 def build_tables(path, log=print, specs: dict[str, TableSpec] | None = None) -> dict:
     """Tabulate master curves with the ODE solve and write them to `path` (.npz), with their
-    provenance and the interpolation error measured at every cell's centre.
+    provenance, the separation boundary and the interpolation error measured at fresh points.
+    The file depends only on the specs and the solver: rebuilding it gives the same bytes.
 
     **Arguments:**
 
@@ -114,14 +242,17 @@ def build_tables(path, log=print, specs: dict[str, TableSpec] | None = None) -> 
     """
     if not jax.config.jax_enable_x64:
         raise RuntimeError('build_tables needs float64: jax.config.update("jax_enable_x64", True) first')
+    bundled = specs is None
     specs = SPECS if specs is None else specs
     options = SolverOptions(**TIGHT, solver=diffrax.Tsit5()).traced(jnp.float64)
     meta = {
-        "version": 1,
-        "command": "jaxcontact tables --out " + str(path),
-        "created": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        "version": 2,
+        "command": "jaxcontact tables --out FILE" if bundled else "build_tables(FILE, specs=...)",
         "jax": jax.__version__,
-        "solver": "diffrax Tsit5, rtol 1e-12, atol 1e-14 (dimensionless), max_steps 4096",
+        "diffrax": diffrax.__version__,
+        "solver": "diffrax Tsit5, rtol 1e-12, atol 1e-14 (dimensionless), max_steps 16384",
+        "separated": "as the ODE path at its defaults: back at 0 within max_scaled_time "
+        f"{BUDGET:g} T at a rebound speed above {RESOLVED:g} v0",
         "fields": list(FIELDS),
         "units": "restitutions dimensionless; times in T = D/v0; max_overlap in D = "
         "(m*v0^2/K)^(1/(1+alpha)); max_force in m*v0^2/D; Lambda = C D^(1+beta) v0^(gamma-2)/m* "
@@ -132,8 +263,8 @@ def build_tables(path, log=print, specs: dict[str, TableSpec] | None = None) -> 
     for name, spec in specs.items():
         table_arrays, meta["tables"][name] = _build_one(name, spec, options, log)
         arrays |= table_arrays
-    arrays["meta"] = np.array(json.dumps(meta))
+    arrays["meta"] = np.array(json.dumps(meta, sort_keys=True))
     path = pathlib.Path(path)
-    write_atomic(path, lambda f: np.savez_compressed(f, **arrays), binary=True)
+    write_atomic(path, lambda f: _write_npz(f, arrays), binary=True)
     log(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
     return meta

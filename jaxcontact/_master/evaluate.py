@@ -6,65 +6,90 @@ import numpy as np
 
 from .._physics.contact import Contact
 from .._physics.models import AbstractForceModel
-from .._scaling import Scale, scale
+from .._scaling import Scale, scale_batch
 from .._solve.problem import ScaledCollision
 from .._solve.results import assemble, Collision
 from .._util.validation import is_concrete
-from .tables import load_tables, MasterTable, N0, SKEW, table_for
+from .tables import MasterTable, table_for
+
+# Where a collision lies, for the master path: in the range a table serves; above the separation
+# boundary (it does not separate: e = 0, reported, not refused); or neither (refused).
+SERVED, NOT_SEPARATED, REFUSED = 0, 1, 2
+# Above the tabulated boundary by this much (log10 Λ) counts as not separating: the boundary is
+# interpolated linearly between points 0.005 apart in n.
+BOUNDARY_TOLERANCE = 0.01
 
 
 def collide_master(model: AbstractForceModel, contact: Contact, v0) -> Collision:
     """`collide(model, contact, v0, method="master")` for a flat, float `v0` (m/s): see
-    [`collide`][jaxcontact.collide]. Concrete inputs outside the table raise `ValueError`."""
+    [`collide`][jaxcontact.collide]. Concrete inputs the table does not serve raise `ValueError`."""
     table = table_for(model)
-    out, inside, log_lam, n = _evaluate(table.name, model, contact, v0)
-    if is_concrete((log_lam, n)) and not bool(np.all(np.asarray(inside))):
-        k = int(np.argmin(np.asarray(inside)))
-        where = f"log10 Λ = {float(log_lam[k]):.4g}" + ("" if n is None else f", n = {float(n[k]):.4g}")
-        if n is None:
-            ranges = f"log10 Λ in [{table.bounds[0][0]}, {table.bounds[0][1]}]"
-        else:
-            ranges = (
-                f"n in [{table.bounds[1][0]}, {table.bounds[1][1]}] and log10 Λ - {SKEW}·(n - {N0}) in "
-                f"[{table.bounds[0][0]}, {table.bounds[0][1]}]"
-            )
-        raise ValueError(
-            f"method='master': at v0 = {float(v0[k])!r} m/s the collision has {where}, outside the "
-            f"{table.name} table ({ranges}); use method='ode' (no extrapolation)"
-        )
+    out, refused = _evaluate(table, model, contact, v0)
+    if is_concrete(refused) and bool(refused):
+        s, log_lam = scale_batch(model, contact, v0)
+        k = int(np.argmax(np.asarray(_where(table, s, log_lam)) == REFUSED))
+        n = _n(table, s)
+        n = None if n is None else float(n)
+        raise ValueError(_refusal(table, float(np.asarray(v0)[k]), float(log_lam[k]), n))
     return out
 
 
-def restitution_on_table(name: str, model, contact, v0):
-    """(restitution, inside) of `model` at each impact velocity of the 1-D `v0` (m/s) on the bundled
-    table `name`, traceable and differentiable: where the collision lies outside the table (`inside`
-    False) the restitution is that at the nearest point of the table, not NaN, so that an optimiser
-    stepping outside still sees finite values. (For fitting: `collide` NaN-masks instead.)"""
-    table = load_tables()[name]
-    s = eqx.filter_vmap(lambda v: scale(model, contact, v))(v0)
-    inside = _inside(table, s)
-    return _dimensionless(table, s, inside).restitution, inside
+def _refusal(table: MasterTable, v0: float, log_lam: float, n: float | None) -> str:
+    """The message for a collision the table does not serve."""
+    where = f"log10 Λ = {log_lam:.4g}" + ("" if n is None else f", n = {n:.4g}")
+    if n is not None and not table.edges[1][0] <= n <= table.edges[1][1]:
+        ranges = f"n in [{table.edges[1][0]}, {table.edges[1][1]}]"
+    else:
+        lo, hi = (float(b) for b in table.log_lam_bounds(None if n is None else jnp.asarray(n)))
+        boundary = float(table.separation_boundary(None if n is None else jnp.asarray(n)))
+        ranges = f"log10 Λ in [{lo:.6g}, {hi:.6g}]" + ("" if n is None else " at this n")
+        if boundary <= table.cap + 1:
+            ranges += f"; it stops separating above log10 Λ ≈ {boundary:.6g}"
+    return (
+        f"method='master': at v0 = {v0!r} m/s the collision has {where}, outside the range the "
+        f"{table.name} table serves ({ranges}); use method='ode' (no extrapolation)"
+    )
 
 
-def _inside(table: MasterTable, s: Scale):
-    """Whether each collision's group lies in the range the table serves (and its inputs are valid)."""
-    n = s.gamma if table.exponents[2] is None else None
-    u = table.coordinate(jnp.log10(s.lam), n)
-    inside = s.valid & (u >= table.bounds[0][0]) & (u <= table.bounds[0][1])
+def restitution_on_table(table: MasterTable, model, contact, v0):
+    """(restitution, inside) of `model` at each impact velocity of the 1-D `v0` (m/s) on `table`,
+    traceable and differentiable: where the collision lies outside the range served
+    (`inside` False) the restitution is that at the nearest point of the range, not NaN, so that an
+    optimiser stepping outside still sees finite values. (For fitting: `collide` NaN-masks instead.)"""
+    s, log_lam = scale_batch(model, contact, v0)
+    where = _where(table, s, log_lam)
+    return _dimensionless(table, s, log_lam, where).restitution, where == SERVED
+
+
+def _n(table: MasterTable, s: Scale):
+    """The index n where it is a table axis (else `None`): one scalar, a batch having one model,
+    so that the table is sliced at n once per call."""
+    if table.exponents[2] is not None:
+        return None
+    return jnp.asarray(s.gamma, float)
+
+
+def _where(table: MasterTable, s: Scale, log_lam):
+    """SERVED, NOT_SEPARATED or REFUSED for each collision (invalid inputs are refused)."""
+    n = _n(table, s)
+    x = table.coordinate(log_lam, n)
+    served = s.valid & (x >= table.edges[0][0]) & (x <= table.edges[0][1])
+    above = s.valid & (log_lam > table.separation_boundary(n) + BOUNDARY_TOLERANCE)
     if n is not None:
-        inside = inside & (n >= table.bounds[1][0]) & (n <= table.bounds[1][1])
-    return inside
+        in_n = (n >= table.edges[1][0]) & (n <= table.edges[1][1])
+        served, above = served & in_n, above & in_n
+    return jnp.where(served, SERVED, jnp.where(above, NOT_SEPARATED, REFUSED))
 
 
-def _dimensionless(table: MasterTable, s: Scale, inside) -> ScaledCollision:
-    """The table's dimensionless outcome at the group of `s` (moved onto the table where not
-    `inside`, so that no NaN reaches a derivative of the others)."""
-    n = s.gamma if table.exponents[2] is None else None
-    lo, hi = table.bounds[0]
-    u = table.coordinate(jnp.log10(s.lam), n)
-    u_in = jnp.clip(jnp.where(inside, u, lo), lo, hi)
-    n_in = None if n is None else jnp.clip(jnp.where(inside, n, table.bounds[1][0]), *table.bounds[1])
-    f = table(u_in if n is None else u_in + SKEW * (n_in - N0), n_in)
+def _dimensionless(table: MasterTable, s: Scale, log_lam, where) -> ScaledCollision:
+    """The table's dimensionless outcome at the group of `s` (clipped onto the range served where
+    it is not served, so that no NaN reaches a derivative of the others; `coordinate` is finite or
+    +inf, and `scale_batch` harmless where the inputs are invalid)."""
+    n = _n(table, s)
+    x = jnp.clip(table.coordinate(log_lam, n), *table.edges[0])
+    if n is not None:
+        n = jnp.clip(jnp.where(jnp.isfinite(n), n, table.edges[1][0]), *table.edges[1])
+    f = table.at(x, n)
     e = jnp.clip(f.restitution, 0.0, 1.0)
     e_rep = jnp.clip(f.restitution_no_attraction, 0.0, 1.0)
     return ScaledCollision(
@@ -77,18 +102,18 @@ def _dimensionless(table: MasterTable, s: Scale, inside) -> ScaledCollision:
         # By Newton's second law, exactly: the velocity changes over each phase, in m*·v0.
         impulse_repulsive=1.0 + e_rep,
         impulse_attractive=jnp.maximum(e_rep - e, 0.0),
-        separated=inside,
+        separated=where == SERVED,
         num_steps=jnp.zeros(jnp.shape(e), jnp.int32),
     )
 
 
 @eqx.filter_jit
-def _evaluate(name: str, model, contact, v0):
-    """(Collision, inside, log10 Λ, n or None): one compiled evaluation of the bundled table `name`
-    (named, not passed, so that its grids stay compile-time constants)."""
-    table = load_tables()[name]
-    s = eqx.filter_vmap(lambda v: scale(model, contact, v))(v0)
-    n = s.gamma if table.exponents[2] is None else None
-    inside = _inside(table, s)
-    out = assemble(s, _dimensionless(table, s, inside), inside)
-    return out, inside, jnp.log10(s.lam), n
+def _evaluate(table: MasterTable, model, contact, v0):
+    """(Collision, whether any collision was refused): one compiled evaluation of `table` (its
+    grids static, its arrays arguments)."""
+    s, log_lam = scale_batch(model, contact, v0)
+    where = _where(table, s, log_lam)
+    out = assemble(s, _dimensionless(table, s, log_lam, where), where == SERVED)
+    not_separated = where == NOT_SEPARATED
+    out = eqx.tree_at(lambda c: c.restitution, out, jnp.where(not_separated, 0.0, out.restitution))
+    return out, jnp.any(where == REFUSED)

@@ -1,8 +1,6 @@
 """Inverse calibration on the master curves: the damping that gives a restitution (bisection), and
 the non-Newtonian dashpot's (μ, n) from a few points (least squares), in milliseconds."""
 
-import functools
-
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -13,7 +11,7 @@ from .._physics.contact import Contact
 from .._physics.models import AbstractForceModel, NonNewtonianDashpot
 from .._scaling import scale
 from .._util.validation import check_positive, check_range, is_concrete
-from .tables import load_tables, N0, SKEW, table_for
+from .tables import load_tables, table_for
 
 
 def _unit_model(cls, n):
@@ -73,32 +71,26 @@ def damping_for_restitution(cls, restitution, v0, contact: Contact, n=None) -> A
                 f"`restitution` = {float(e)!r} is outside the {name} master curve's range "
                 f"({bottom:.6g}, {top:.6g}) at this n; use jaxcontact.calibrate"
             )
-    log_lam = _inverse(table.name)(e, jnp.zeros(()) if n_arr is None else n_arr)
+    log_lam = _invert(table, e, jnp.zeros(()) if n_arr is None else n_arr)
     return cls.from_damping(10.0**log_lam / scale(unit, contact, v0).lam, gamma=n_arr)
 
 
-@functools.cache
-def _inverse(name: str):
-    """A jit-compiled (e, n) -> log10 Λ with f(log10 Λ, n) = e, for the bundled `name` table
-    (bisection, differentiable by the implicit function theorem)."""
-    table = load_tables()[name]
-    two_d = len(table.axes) == 2
-
-    @jax.jit
-    def invert(e, n):
-        lo, hi = table.log_lam_bounds(n if two_d else None)
-        sol = optx.root_find(
-            lambda x, args: table(x, n if two_d else None).restitution - args,
-            optx.Bisection(rtol=1e-14, atol=1e-13),
-            0.5 * (lo + hi),
-            args=e,
-            options=dict(lower=lo, upper=hi),
-            max_steps=200,
-            throw=False,
-        )
-        return sol.value
-
-    return invert
+@eqx.filter_jit
+def _invert(table, e, n):
+    """log10 Λ with f(log10 Λ, n) = e on `table` (bisection, differentiable by the implicit
+    function theorem)."""
+    n = n if len(table.axes) == 2 else None
+    lo, hi = table.log_lam_bounds(n)
+    sol = optx.root_find(
+        lambda x, args: table(x, n).restitution - args,
+        optx.Bisection(rtol=1e-14, atol=1e-13),
+        0.5 * (lo + hi),
+        args=e,
+        options=dict(lower=lo, upper=hi),
+        max_steps=200,
+        throw=False,
+    )
+    return sol.value
 
 
 def _log10_lam(log10_c, n, contact, v0):
@@ -109,13 +101,11 @@ def _log10_lam(log10_c, n, contact, v0):
 
 def _residuals(theta, args):
     """Master-curve restitution minus the data at θ = (log10 C, n), C = 4πμ."""
-    contact, v0, e = args
-    table = load_tables()["NonNewtonianDashpot"]
+    table, contact, v0, e = args
     (lo, hi), (n_lo, n_hi) = table.bounds
     n = jnp.clip(theta[1], n_lo, n_hi)
-    u = table.coordinate(_log10_lam(theta[0], n, contact, v0), n)
-    x = jnp.clip(u, lo, hi) + SKEW * (n - N0)
-    return table(x, jnp.broadcast_to(n, x.shape)).restitution - e
+    x = jnp.clip(table.coordinate(_log10_lam(theta[0], n, contact, v0), n), lo, hi)
+    return table.at(x, n).restitution - e
 
 
 @eqx.filter_jit
@@ -177,10 +167,12 @@ def fit_master(v0, restitution, contact: Contact, n0: float = 1.0) -> MasterFit:
     v0j, ej = jnp.asarray(v0), jnp.asarray(e)
 
     theta0 = jnp.array([jnp.log10(start.damping_coefficient(contact)), n0])
-    sol = _least_squares(theta0, (contact, v0j, ej))
+    sol = _least_squares(theta0, (table, contact, v0j, ej))
     theta = sol.value
     u = table.coordinate(_log10_lam(theta[0], theta[1], contact, v0j), theta[1])
     inside = (n_lo < float(theta[1]) < n_hi) and bool(np.all((np.asarray(u) > lo) & (np.asarray(u) < hi)))
     model = NonNewtonianDashpot.from_damping(10.0 ** theta[0], gamma=theta[1])
     ok = (sol.result == optx.RESULTS.successful) & inside
-    return MasterFit(model=model, residuals=_residuals(theta, (contact, v0j, ej)), converged=jnp.asarray(ok))
+    return MasterFit(
+        model=model, residuals=_residuals(theta, (table, contact, v0j, ej)), converged=jnp.asarray(ok)
+    )

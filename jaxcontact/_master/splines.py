@@ -43,3 +43,22 @@ def collocation(x: np.ndarray) -> np.ndarray:
         i, b = basis(knots, xk, xp=np)
         a[k, i - 3 : i + 1] = b
     return a
+
+
+def cell_polynomials(x: np.ndarray, coefficients: np.ndarray) -> np.ndarray:
+    """The not-a-knot spline on sites `x` with B-spline `coefficients` (first axis) as one cubic
+    per cell in power form: `p[c, ..., d]` with s(x_c + t·(x_{c+1} - x_c)) = Σ_d p[c, ..., d]·t^d,
+    0 ≤ t ≤ 1 (exact: each cell holds one cubic piece)."""
+    knots = not_a_knot(x)
+    t = np.array([0.0, 1 / 3, 2 / 3, 1.0])
+    cells = x.size - 1
+    sample = np.zeros((cells, 4, x.size))
+    for c in range(cells):
+        for m, tm in enumerate(t):
+            # The interior of the cell, so that the span is this cell's piece even at t = 0, 1.
+            point = x[c] + np.clip(tm, 1e-9, 1 - 1e-9) * (x[c + 1] - x[c])
+            i, b = basis(knots, point, xp=np)
+            sample[c, m, i - 3 : i + 1] = b
+    values = np.tensordot(sample, coefficients, axes=([2], [0]))  # (cells, 4, ...)
+    inverse = np.linalg.inv(np.vander(np.clip(t, 1e-9, 1 - 1e-9), 4, increasing=True))
+    return np.moveaxis(np.tensordot(inverse, values, axes=([1], [1])), 0, -1)

@@ -7,10 +7,16 @@ peak force in units of m*·v0²/D are functions f(log10 Λ, n) for the non-Newto
 exponents, and f(log10 Λ) for each fixed-exponent model (Kuwabara-Kono, Tsuji, Lee-Herrmann, the
 linear spring-dashpot). A table serves every model with its exponents, a `PowerLaw` included.
 
+Above a boundary in Λ (rising with n) the collision stops separating: the rebound vanishes, or
+takes longer than the ODE path's time budget, or is slower than its resolution. Each table runs
+from log10 Λ = -9 up to an upper edge A(n) just below that boundary (on a grid graded towards it),
+and records the boundary itself, so that the master path reports a collision beyond it as not
+separated, as the ODE path does, and refuses one in between.
+
 `build_tables` (in `build.py`) tabulates them with the ODE solve itself and writes
-`data/master_tables.npz`. At run time the tables are interpolated by tensor-product cubic B-splines
-with not-a-knot ends (coefficients solved once, in numpy, when the tables are loaded), evaluated in
-JAX: smooth (C²), differentiable, and a few hundred flops per collision.
+`data/master_tables.npz`. At run time the tables are cubic B-splines with not-a-knot ends (solved
+once, in numpy, when the tables are loaded), stored as one cubic per cell along the first axis:
+a collision costs one gather of those cubics and a few dozen flops, smooth and differentiable.
 """
 
 import dataclasses
@@ -19,6 +25,7 @@ import json
 import warnings
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 import numpy as np
@@ -26,7 +33,7 @@ import numpy as np
 from .._physics.models import AbstractForceModel
 from .._util.files import data_file
 from .._util.lookup import Lookup
-from .splines import basis, collocation, not_a_knot
+from .splines import basis, cell_polynomials, collocation, not_a_knot
 
 TABLE_FILE = "master_tables.npz"
 # Dimensionless fields tabulated: times in T, overlap in D, force in m*·v0²/D. The impulses follow
@@ -39,31 +46,78 @@ FIELDS = (
     "max_overlap",
     "max_force",
 )
-# The first axis is u = log10 Λ - SKEW·(n - N0) where γ = n is free (log10 Λ for the others): with
-# n < 1 a heavily damped sphere creeps out and never separates, from log10 Λ ≈ 0.95 at n = 0.5 to
-# ≈ 2.35 at n = 0.9, so the table's upper edge rises with n. The ranges cover every Table 2/3
-# material (log10 Λ from -5.3 to 1.5 over 1e-3-50 m/s, n from 0.57 to 1.76) with margin.
-SKEW, N0 = 4.5, 0.5
+# The first axis: x = ζ - GRADING·ln(-ζ), with ζ = log10 Λ - A(n) < 0 the distance below the
+# table's upper edge A (the anchor). Far from A, x ≈ log10 Λ (a uniform grid in log10 Λ); near
+# it the grid is graded geometrically, so that where the collision stops separating at A (e and
+# the times vanish or grow like powers of the distance), the fields are smooth in x.
+GRADING = 0.1
+# The second axis (n, where it is one) is uniform in m = ln(n + N_SHIFT): finer at small n, where
+# the fields change fastest with n.
+N_SHIFT = 0.5
+
+
+def n_coordinate(n, xp=jnp):
+    """m = ln(n + N_SHIFT), the coordinate in which the n grid is uniform."""
+    return xp.log(n + N_SHIFT)
+
+
+def stretch(zeta, xp=jnp):
+    """x of ζ < 0 (see `GRADING`)."""
+    return zeta - GRADING * xp.log(-zeta)
+
+
+def unstretch(x, xp=jnp):
+    """ζ < 0 of x: the inverse of `stretch`, by Newton from the branch it tends to at either end
+    (seven steps reach round-off for every x)."""
+    zeta = xp.where(x < 0, x, -xp.exp(-x / GRADING))
+    for _ in range(7):
+        zeta = xp.minimum(zeta - (stretch(zeta, xp) - x) / (1 - GRADING / zeta), -1e-300)
+    return zeta
 
 
 @dataclasses.dataclass(frozen=True)
 class TableSpec:
-    """What one table covers: the exponents (γ `None` where it is the second axis, n), the first
-    axis (lo, hi, step), the n axis (lo, hi, step) or `None`, and the edges tabulated beyond the
-    range served (per axis): the not-a-knot spline is less accurate in its outermost cells."""
+    """What one table covers.
+
+    **Fields:**
+
+    - `exponents`: (α, β, γ), γ `None` where it is the second axis (the non-Newtonian dashpot's n).
+    - `step`: the step of the first axis, x (about log10 Λ far from the upper edge).
+    - `low`: the smallest log10 Λ served, at every n.
+    - `n_axis`: (lo, hi, step) of the n served, or `None`; the step is in ln(n + 0.5).
+    - `cap`: the largest log10 Λ served, where the collision separates beyond it.
+    - `gap`: the table serves up to `gap` (in log10 Λ) below its upper edge A(n); above the
+        separation boundary (the ODE's, at its defaults) the collision is reported as not
+        separated, in between it is refused.
+    - `physical_n`: up to this n the boundary is where the rebound vanishes, and the upper edge
+        A(n) follows it (the grid is graded towards it).
+    - `line`: `(n1, a1, slope)`: from n1 on, the upper edge is the line A = a1 + slope·(n - n1),
+        below the boundary (which there is a time or resolution limit of the ODE path, rising
+        far faster than the curves of constant e); between `physical_n` and n1 a cubic joins the
+        two smoothly. `None` for one-dimensional tables.
+    - `edge_cells`: cells tabulated beyond the range served on each side (the not-a-knot spline
+        is less accurate in its outermost cells).
+    """
 
     exponents: tuple
-    axis: tuple
+    step: float
+    low: float = -9.0
     n_axis: tuple | None = None
-    edges: tuple = (0.0,)
+    cap: float = 7.0
+    gap: float = 1e-3
+    physical_n: float = 0.0
+    line: tuple | None = None
+    edge_cells: int = 2
 
 
 SPECS = {
-    "NonNewtonianDashpot": TableSpec((1.5, 1.0, None), (-13.0, -1.0, 0.05), (0.5, 2.0, 0.0125), (0.5, 0.05)),
-    "KuwabaraKono": TableSpec((1.5, 0.5, 1.0), (-7.0, 1.5, 0.02)),
-    "Tsuji": TableSpec((1.5, 0.25, 1.0), (-7.0, 0.2, 0.02)),
-    "LeeHerrmann": TableSpec((1.5, 0.0, 1.0), (-7.0, -0.2, 0.02)),
-    "LinearSpringDashpot": TableSpec((1.0, 0.0, 1.0), (-7.0, 0.2, 0.01)),
+    "NonNewtonianDashpot": TableSpec(
+        (1.5, 1.0, None), 0.025, n_axis=(0.2, 3.0, 0.007), physical_n=0.34, line=(0.5, 0.36, 1.95)
+    ),
+    "KuwabaraKono": TableSpec((1.5, 0.5, 1.0), 0.01),
+    "Tsuji": TableSpec((1.5, 0.25, 1.0), 0.01),
+    "LeeHerrmann": TableSpec((1.5, 0.0, 1.0), 0.01),
+    "LinearSpringDashpot": TableSpec((1.0, 0.0, 1.0), 0.01),
 }
 
 
@@ -92,91 +146,162 @@ class MasterValues(eqx.Module):
         return getattr(self, field)
 
 
+# Batches of at least this many collisions at one n take the cubics along x at that n first
+# (one small contraction per call), then one gather of 4·fields coefficients per collision;
+# smaller ones (e.g. under a user's vmap over models) gather the 4 n-columns per collision.
+SLICE_BATCH = 2048
+
+
 class MasterTable(eqx.Module):
-    """One model's tabulated master curve and its spline coefficients (built by
-    [`load_tables`][jaxcontact.load_tables]).
+    """One model's tabulated master curve (built by [`load_tables`][jaxcontact.load_tables]).
 
     **Fields:**
 
     - `name`: the model class the table was built for.
     - `exponents`: (α, β, γ), with γ `None` where γ (the non-Newtonian dashpot's n) is a table axis.
-    - `axes`: the grids, (u,) or (u, n), u = log10 Λ (minus SKEW·(n - N0) where n is an axis).
+    - `axes`: the grids, (x,) or (x, n), with x = ζ - 0.1·ln(-ζ), ζ = log10 Λ - A(n) (tuples
+        of floats, static: the arrays are JAX arrays, passed to compiled code as arguments, not
+        embedded in it).
+    - `anchor`: the upper edge A: a number, or the B-spline coefficients of A(n) on the n grid.
+    - `boundary`: where the collision stops separating (log10 Λ, the ODE path's at its defaults):
+        a number, or its values on the grid `boundary_n` (linear in between).
+    - `boundary_n`: that grid of n (empty for one-dimensional tables).
     - `values`: the tabulated dimensionless [`MasterValues`][jaxcontact.MasterValues], of shape
         `[len(a) for a in axes]`.
-    - `rows`: the B-spline coefficients, one row of all fields per grid point (C order over the
-        grid), shape (points, fields): each evaluation gathers 4 (1-D) or 16 (2-D) rows.
-    - `knots`: the knot vector of each axis.
-    - `edges`: how far the range served stops short of the tabulated edges, per axis.
+    - `cells`: one cubic per cell of x, in power form, of every field (and along n, the
+        B-spline coefficients): shape (cells, [n,] fields, 4).
+    - `edges`: the range served, ((x lo, x hi), and (n lo, n hi)).
+    - `cap`: the largest log10 Λ served.
     """
 
     name: str = eqx.field(static=True)
     exponents: tuple = eqx.field(static=True)
-    axes: tuple
+    axes: tuple = eqx.field(static=True)
+    anchor: Array
+    boundary: Array
+    boundary_n: Array
     values: MasterValues
-    rows: np.ndarray
-    knots: tuple
+    cells: Array
     edges: tuple = eqx.field(static=True)
+    cap: float = eqx.field(static=True)
 
     @property
     def bounds(self) -> tuple:
-        """The range served: ((lo, hi) of the first axis u; and of n, where n is an axis)."""
-        return tuple((float(a[0]) + d, float(a[-1]) - d) for a, d in zip(self.axes, self.edges, strict=True))
+        """The range served: ((lo, hi) of the first axis x; and of n, where n is an axis)."""
+        return self.edges
 
     def serves(self, key: tuple) -> bool:
         """Whether this table serves a model with exponents `key` = (α, β, γ) (floats)."""
         alpha, beta, gamma = self.exponents
         return key[:2] == (alpha, beta) and (gamma is None or gamma == key[2])
 
+    def _n_basis(self, n):
+        sites = n_coordinate(np.asarray(self.axes[1]), np)
+        return basis(jnp.asarray(not_a_knot(sites)), n_coordinate(n), step=float(sites[1] - sites[0]))
+
+    def upper_edge(self, n=None):
+        """A(n), the log10 Λ of the table's upper edge (at index n)."""
+        if n is None:
+            return jnp.asarray(self.anchor)
+        j, bj = self._n_basis(n)
+        coef = jnp.asarray(self.anchor)[j[..., None] - 3 + np.arange(4)]
+        return jnp.sum(jnp.moveaxis(bj, 0, -1) * coef, axis=-1)
+
+    def separation_boundary(self, n=None):
+        """The log10 Λ above which the collision does not separate (the ODE path at its defaults)."""
+        if n is None:
+            return jnp.asarray(self.boundary)
+        return jnp.interp(n, jnp.asarray(self.boundary_n), jnp.asarray(self.boundary))
+
     def coordinate(self, log_lam, n=None):
-        """The first axis' coordinate u of (log10 Λ, n)."""
-        return log_lam if n is None else log_lam - SKEW * (n - N0)
+        """The first axis' coordinate x of (log10 Λ, n); +inf at or above the upper edge."""
+        zeta = log_lam - self.upper_edge(n)
+        safe = jnp.where(zeta < 0, zeta, -1.0)
+        return jnp.where(zeta < 0, stretch(safe), jnp.inf)
+
+    def log_lam(self, x, n=None):
+        """log10 Λ at coordinate x (and n): the inverse of `coordinate`."""
+        return self.upper_edge(n) + unstretch(x)
 
     def log_lam_bounds(self, n=None) -> tuple:
-        """The range of log10 Λ the table covers (at index n)."""
-        lo, hi = self.bounds[0]
-        shift = 0.0 if n is None else SKEW * (n - N0)
-        return lo + shift, hi + shift
+        """The range of log10 Λ the table serves (at index n)."""
+        lo, hi = self.edges[0]
+        return self.log_lam(jnp.asarray(lo), n), self.log_lam(jnp.asarray(hi), n)
 
     def __call__(self, log_lam, n=None) -> MasterValues:
-        """The dimensionless fields at log10 Λ (and n), interpolated; JAX scalars or arrays."""
-        if n is not None:
-            log_lam = self.coordinate(log_lam, n)
-        steps = [float(a[1] - a[0]) for a in self.axes]
-        offsets = np.arange(4)
-        rows = jnp.asarray(self.rows)
-        i, bi = basis(jnp.asarray(self.knots[0]), log_lam, step=steps[0])
-        if len(self.axes) == 1:
-            index = i[..., None] - 3 + offsets
-            weights = jnp.moveaxis(bi, 0, -1)
-        else:
-            j, bj = basis(jnp.asarray(self.knots[1]), n, step=steps[1])
-            width = len(self.axes[1])
-            index = (i[..., None] - 3 + offsets)[..., :, None] * width + (j[..., None] - 3 + offsets)[
-                ..., None, :
-            ]
-            index = index.reshape(*index.shape[:-2], 16)
-            weights = jnp.moveaxis(bi, 0, -1)[..., :, None] * jnp.moveaxis(bj, 0, -1)[..., None, :]
-            weights = weights.reshape(*weights.shape[:-2], 16)
-        out = jnp.einsum("...k,...kf->...f", weights, rows[index])
-        return MasterValues(*(out[..., k] for k in range(len(FIELDS))))
+        """The dimensionless fields at log10 Λ (and n), interpolated; JAX scalars or arrays
+        (callers check the range first: outside it the nearest cell's cubic is extrapolated)."""
+        x = self.coordinate(log_lam, n)
+        return self.at(x, n)
+
+    def at(self, x, n=None) -> MasterValues:
+        """The dimensionless fields at coordinate x (and n)."""
+        x0, step = self.axes[0][0], self.axes[0][1] - self.axes[0][0]
+        cells = jnp.asarray(self.cells)
+        position = (x - x0) / step
+        k = jnp.clip(jnp.floor(position), 0, cells.shape[0] - 1).astype(jnp.int32)
+        if n is None or (jnp.ndim(n) == 0 and jnp.size(x) >= SLICE_BATCH):
+            if n is None:
+                by_cell = cells
+            else:
+                j, bj = self._n_basis(n)
+                zero = jnp.zeros((), jnp.int32)
+                start = (zero, (j - 3).astype(jnp.int32), zero, zero)
+                slab = jax.lax.dynamic_slice(cells, start, (cells.shape[0], 4, *cells.shape[2:]))
+                by_cell = jnp.einsum("j,kjfd->kfd", bj, slab)
+            # One 1-D gather per coefficient and field: XLA's CPU gathers fuse with the cubic that
+            # way, where splitting one (batch, fields) result into six outputs costs 4x more.
+            by_field = jnp.moveaxis(by_cell, 0, -1)  # (fields, 4, cells)
+            t = position - k
+            out = []
+            for f in range(len(FIELDS)):
+                c = [by_field[f, d][k] for d in range(4)]
+                out.append(c[0] + t * (c[1] + t * (c[2] + t * c[3])))
+            return MasterValues(*out)
+        j, bj = self._n_basis(jnp.broadcast_to(n, jnp.shape(x)))
+        block = cells[k[..., None], j[..., None] - 3 + np.arange(4)]  # (..., 4, fields, 4)
+        p = jnp.einsum("...j,...jfd->...fd", jnp.moveaxis(bj, 0, -1), block)
+        t = (position - k)[..., None]
+        out = p[..., 0] + t * (p[..., 1] + t * (p[..., 2] + t * p[..., 3]))
+        return MasterValues(*(out[..., i] for i in range(len(FIELDS))))
 
 
-def make_table(name: str, exponents: tuple, axes, values: dict, edges: tuple) -> MasterTable:
-    """A [`MasterTable`][jaxcontact.MasterTable] from tabulated `values` (`{field: array}` on the
-    grid `axes`), its spline coefficients solved."""
-    stacked = np.stack([values[f] for f in FIELDS])
-    coefficients = stacked
+def _coefficients(values: np.ndarray, axes) -> np.ndarray:
+    """B-spline coefficients of the not-a-knot interpolant of `values` (fields first) on `axes`."""
+    coefficients = values
     for axis, x in enumerate(axes):
         inverse = np.linalg.inv(collocation(x))
         coefficients = np.moveaxis(np.tensordot(inverse, coefficients, axes=([1], [axis + 1])), 0, axis + 1)
+    return coefficients
+
+
+def make_table(
+    name: str, exponents: tuple, axes, values: dict, edges: tuple, anchor, boundary, cap
+) -> MasterTable:
+    """A [`MasterTable`][jaxcontact.MasterTable] from tabulated `values` (`{field: array}` on the
+    grid `axes`), its cubics solved. `anchor` is A (a number, or its values on the n grid),
+    `boundary` the separation boundary (a number, or (n grid, values))."""
+    stacked = np.stack([values[f] for f in FIELDS])
+    coefficients = _coefficients(
+        stacked, [axes[0]] + [n_coordinate(a, np) for a in axes[1:]]
+    )  # (fields, x, [n])
+    cells = cell_polynomials(axes[0], np.moveaxis(coefficients, 0, -1))  # (cells, [n,] fields, 4)
+    if len(axes) == 2:
+        anchor = np.linalg.solve(collocation(n_coordinate(axes[1], np)), np.asarray(anchor, float))
+        boundary_n, boundary = (np.asarray(a, float) for a in boundary)
+    else:
+        anchor, boundary_n, boundary = np.asarray(anchor, float), np.zeros(0), np.asarray(boundary, float)
     return MasterTable(
         name=name,
         exponents=tuple(exponents),
-        axes=tuple(axes),
-        values=MasterValues(*(values[f] for f in FIELDS)),
-        rows=np.moveaxis(coefficients, 0, -1).reshape(-1, len(FIELDS)),
-        knots=tuple(not_a_knot(x) for x in axes),
-        edges=tuple(edges),
+        axes=tuple(tuple(float(v) for v in a) for a in axes),
+        anchor=jnp.asarray(anchor),
+        boundary=jnp.asarray(boundary),
+        boundary_n=jnp.asarray(boundary_n),
+        values=MasterValues(*(jnp.asarray(values[f]) for f in FIELDS)),
+        cells=jnp.asarray(cells),
+        edges=tuple(tuple(float(b) for b in e) for e in edges),
+        cap=float(cap),
     )
 
 
@@ -202,9 +327,18 @@ def load_tables(path: str | None = None) -> Lookup[MasterTable]:
         for name, spec in meta["tables"].items():
             axes = [z[f"{name}/{a}"] for a in spec["axes"]]
             values = {f: z[f"{name}/{f}"] for f in FIELDS}
-            served = spec["range_served"]
-            edges = tuple(float(round(b[0] - a[0], 12)) for a, b in zip(axes, served, strict=True))
-            tables[name] = make_table(name, tuple(spec["exponents"]), axes, values, edges)
+            two_d = len(axes) == 2
+            boundary = (z[f"{name}/boundary_n"], z[f"{name}/boundary"]) if two_d else z[f"{name}/boundary"]
+            tables[name] = make_table(
+                name,
+                tuple(spec["exponents"]),
+                axes,
+                values,
+                tuple(tuple(b) for b in spec["range_served"]),
+                z[f"{name}/anchor"],
+                boundary,
+                spec["cap"],
+            )
     return Lookup(tables, what="master table")
 
 
@@ -216,16 +350,25 @@ def table_metadata(path: str | None = None) -> dict:
         return json.loads(str(z["meta"]))
 
 
+@functools.cache
+def _table_name(key: tuple, path: str | None):
+    """The name of the table serving exponents `key` (one with γ fixed before one with γ free), or
+    `None`."""
+    tables = load_tables(path)
+    exact = [name for name, t in tables.items() if t.serves(key) and t.exponents[2] is not None]
+    free = [name for name, t in tables.items() if t.serves(key)]
+    return (exact or free or [None])[0]
+
+
 def table_for(model: AbstractForceModel, path: str | None = None) -> MasterTable:
     """The table that serves `model`: found by its exponents
     ([`master_key`][jaxcontact.AbstractForceModel.master_key]), so a `PowerLaw` with
     Kuwabara-Kono's exponents uses Kuwabara-Kono's table. `ValueError` if none does."""
     key = model.master_key()
     tables = load_tables(path)
-    exact = [t for t in tables.values() if t.serves(key) and t.exponents[2] is not None]
-    free = [t for t in tables.values() if t.serves(key)]
-    if exact or free:
-        return (exact or free)[0]
+    name = _table_name(key, path)
+    if name is not None:
+        return tables[name]
     served = "; ".join(
         f"{name} (α, β, γ) = {tuple('n' if x is None else x for x in t.exponents)}"
         for name, t in tables.items()
