@@ -16,7 +16,7 @@ from .tables import MasterTable, table_for
 # boundary (it does not separate: e = 0, reported, not refused); or neither (refused).
 SERVED, NOT_SEPARATED, REFUSED = 0, 1, 2
 # Above the tabulated boundary by this much (log10 Λ) counts as not separating: the boundary is
-# interpolated linearly between points 0.005 apart in n.
+# interpolated linearly between points 0.0025-0.012 apart in n.
 BOUNDARY_TOLERANCE = 0.01
 
 
