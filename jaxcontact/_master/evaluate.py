@@ -27,7 +27,7 @@ def collide_master(model: AbstractForceModel, contact: Contact, v0) -> Collision
     out, refused = _evaluate(table, model, contact, v0)
     if is_concrete(refused) and bool(refused):
         s, log_lam = scale_batch(model, contact, v0)
-        k = int(np.argmax(np.asarray(_where(table, s, log_lam)) == REFUSED))
+        k = int(np.argmax(np.asarray(_where(table, s, log_lam)[0]) == REFUSED))
         n = _n(table, s)
         n = None if n is None else float(n)
         raise ValueError(_refusal(table, float(np.asarray(v0)[k]), float(log_lam[k]), n))
@@ -57,8 +57,8 @@ def restitution_on_table(table: MasterTable, model, contact, v0):
     (`inside` False) the restitution is that at the nearest point of the range, not NaN, so that an
     optimiser stepping outside still sees finite values. (For fitting: `collide` NaN-masks instead.)"""
     s, log_lam = scale_batch(model, contact, v0)
-    where = _where(table, s, log_lam)
-    return _dimensionless(table, s, log_lam, where).restitution, where == SERVED
+    where, x = _where(table, s, log_lam)
+    return _dimensionless(table, s, x, where).restitution, where == SERVED
 
 
 def _n(table: MasterTable, s: Scale):
@@ -70,7 +70,8 @@ def _n(table: MasterTable, s: Scale):
 
 
 def _where(table: MasterTable, s: Scale, log_lam):
-    """SERVED, NOT_SEPARATED or REFUSED for each collision (invalid inputs are refused)."""
+    """(SERVED, NOT_SEPARATED or REFUSED for each collision, its coordinate x on the table);
+    invalid inputs are refused."""
     n = _n(table, s)
     x = table.coordinate(log_lam, n)
     served = s.valid & (x >= table.edges[0][0]) & (x <= table.edges[0][1])
@@ -78,15 +79,15 @@ def _where(table: MasterTable, s: Scale, log_lam):
     if n is not None:
         in_n = (n >= table.edges[1][0]) & (n <= table.edges[1][1])
         served, above = served & in_n, above & in_n
-    return jnp.where(served, SERVED, jnp.where(above, NOT_SEPARATED, REFUSED))
+    return jnp.where(served, SERVED, jnp.where(above, NOT_SEPARATED, REFUSED)), x
 
 
-def _dimensionless(table: MasterTable, s: Scale, log_lam, where) -> ScaledCollision:
-    """The table's dimensionless outcome at the group of `s` (clipped onto the range served where
-    it is not served, so that no NaN reaches a derivative of the others; `coordinate` is finite or
+def _dimensionless(table: MasterTable, s: Scale, x, where) -> ScaledCollision:
+    """The table's dimensionless outcome at coordinate `x` (clipped onto the range served where it
+    is not served, so that no NaN reaches a derivative of the others; `coordinate` is finite or
     +inf, and `scale_batch` harmless where the inputs are invalid)."""
     n = _n(table, s)
-    x = jnp.clip(table.coordinate(log_lam, n), *table.edges[0])
+    x = jnp.clip(x, *table.edges[0])
     if n is not None:
         n = jnp.clip(jnp.where(jnp.isfinite(n), n, table.edges[1][0]), *table.edges[1])
     f = table.at(x, n)
@@ -112,8 +113,8 @@ def _evaluate(table: MasterTable, model, contact, v0):
     """(Collision, whether any collision was refused): one compiled evaluation of `table` (its
     grids static, its arrays arguments)."""
     s, log_lam = scale_batch(model, contact, v0)
-    where = _where(table, s, log_lam)
-    out = assemble(s, _dimensionless(table, s, log_lam, where), where == SERVED)
+    where, x = _where(table, s, log_lam)
+    out = assemble(s, _dimensionless(table, s, x, where), where == SERVED)
     not_separated = where == NOT_SEPARATED
     out = eqx.tree_at(lambda c: c.restitution, out, jnp.where(not_separated, 0.0, out.restitution))
     return out, jnp.any(where == REFUSED)

@@ -252,18 +252,14 @@ class MasterTable(eqx.Module):
             # One 1-D gather per coefficient and field: XLA's CPU gathers fuse with the cubic that
             # way, where splitting one (batch, fields) result into six outputs costs 4x more.
             by_field = jnp.moveaxis(by_cell, 0, -1)  # (fields, 4, cells)
-            t = position - k
-            out = []
-            for f in range(len(FIELDS)):
-                c = [by_field[f, d][k] for d in range(4)]
-                out.append(c[0] + t * (c[1] + t * (c[2] + t * c[3])))
-            return MasterValues(*out)
-        j, bj = self._n_basis(jnp.broadcast_to(n, jnp.shape(x)))
-        block = cells[k[..., None], j[..., None] - 3 + np.arange(4)]  # (..., 4, fields, 4)
-        p = jnp.einsum("...j,...jfd->...fd", jnp.moveaxis(bj, 0, -1), block)
-        t = (position - k)[..., None]
-        out = p[..., 0] + t * (p[..., 1] + t * (p[..., 2] + t * p[..., 3]))
-        return MasterValues(*(out[..., i] for i in range(len(FIELDS))))
+            coefficients = [[by_field[f, d][k] for d in range(4)] for f in range(len(FIELDS))]
+        else:
+            j, bj = self._n_basis(jnp.broadcast_to(n, jnp.shape(x)))
+            block = cells[k[..., None], j[..., None] - 3 + np.arange(4)]  # (..., 4, fields, 4)
+            p = jnp.einsum("...j,...jfd->...fd", jnp.moveaxis(bj, 0, -1), block)
+            coefficients = [[p[..., f, d] for d in range(4)] for f in range(len(FIELDS))]
+        t = position - k
+        return MasterValues(*(c[0] + t * (c[1] + t * (c[2] + t * c[3])) for c in coefficients))
 
 
 def _coefficients(values: np.ndarray, axes) -> np.ndarray:
