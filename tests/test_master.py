@@ -35,6 +35,14 @@ def _models_at(name, x, n, contact, v0):
     return cls.from_damping(10.0 ** jnp.asarray(x) / lam, gamma=gamma, stiffness=k)
 
 
+def _model_at(name, log_lam, n):
+    """One model of class `name` with group log10 Λ = `log_lam` (and index n) at v0 = 1 m/s."""
+    model = _models_at(
+        name, np.array([log_lam]), None if n is None else np.array([n]), CONTACT, np.array([1.0])
+    )
+    return jax.tree.map(lambda a: a[0] if jnp.ndim(a) else a, model)
+
+
 CONTACT = jc.Contact(2.6e-4, 2e-3, 1.1e11)
 # The tables' own solve (near the separation boundary a creeping overlap needs more steps).
 REFERENCE = dict(TIGHT, max_steps=16384)
@@ -169,22 +177,13 @@ def test_beyond_the_separation_boundary_it_says_so(name, n, above):
     if name == "LinearSpringDashpot":
         lam = 10**boundary
         assert 1e-9 < np.exp(-np.pi * lam / np.sqrt(4 - lam**2)) < 1.1e-8 and lam < 2
-    x = np.array([boundary + above])
-    model = _models_at(name, x, None if n is None else np.array([n]), CONTACT, np.array([1.0]))
-    model = jax.tree.map(lambda a: a[0] if jnp.ndim(a) else a, model)
+    model = _model_at(name, boundary + above, n)
     fast = jc.collide(model, CONTACT, 1.0, method="master")
     slow = jc.collide(model, CONTACT, 1.0, **REFERENCE)
     assert not bool(fast.separated) and float(fast.restitution) == 0.0
     assert not bool(slow.separated) or float(slow.restitution) <= 1e-8
     top = float(table.log_lam_bounds(nn)[1])
-    inside = _models_at(
-        name,
-        np.array([0.5 * (top + boundary)]),
-        None if n is None else np.array([n]),
-        CONTACT,
-        np.array([1.0]),
-    )
-    inside = jax.tree.map(lambda a: a[0] if jnp.ndim(a) else a, inside)
+    inside = _model_at(name, 0.5 * (top + boundary), n)
     with pytest.raises(ValueError, match="stops separating above"):
         jc.collide(inside, CONTACT, 1.0, method="master")
 

@@ -19,7 +19,7 @@ from .._solve.phases import solve_scaled
 from .._solve.problem import Scaled
 from .._util.arrays import pad
 from .._util.files import write_atomic
-from .splines import basis, collocation, not_a_knot
+from .splines import evaluate, interpolate, not_a_knot
 from .tables import (
     FIELDS,
     GRADING,
@@ -113,9 +113,7 @@ def _anchor(spec: TableSpec, n_sites, boundary_sites, n_fine, boundary_fine) -> 
         np.where(n_sites >= n1, a1 + slope * (n_sites - n1), bridge),
     )
     m_sites = n_coordinate(n_sites, np)
-    i, b = basis(not_a_knot(m_sites), n_coordinate(n_fine, np), xp=np)
-    c = np.linalg.solve(collocation(m_sites), anchor)
-    spline = np.sum(b * c[i[None] - 3 + np.arange(4)[:, None]], axis=0)
+    spline = evaluate(not_a_knot(m_sites), interpolate(m_sites, anchor), n_coordinate(n_fine, np), xp=np)
     served = (n_fine >= spec.n_axis[0]) & (n_fine <= spec.n_axis[1])
     excess = np.where(served, spline - (boundary_fine - 0.5 * spec.gap), -np.inf)
     if np.max(excess) > 0:
@@ -168,9 +166,10 @@ def _build_one(name: str, spec: TableSpec, options, log):
     table = make_table(name, spec.exponents, axes, values, edges, anchor, boundary, spec.cap)
     errors = _fresh_errors(table, spec, options)
     arrays = {f"{name}/x": x_sites, f"{name}/anchor": np.asarray(anchor)}
-    arrays |= {f"{name}/n": n_sites} if two_d else {}
-    arrays |= {f"{name}/boundary_n": boundary[0], f"{name}/boundary": boundary[1]} if two_d else {}
-    arrays |= {} if two_d else {f"{name}/boundary": np.asarray(boundary)}
+    if two_d:
+        arrays |= {f"{name}/n": n_sites, f"{name}/boundary_n": boundary[0], f"{name}/boundary": boundary[1]}
+    else:
+        arrays[f"{name}/boundary"] = np.asarray(boundary)
     arrays |= {f"{name}/{f}": values[f] for f in FIELDS}
     meta = {
         "exponents": list(spec.exponents),

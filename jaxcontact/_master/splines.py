@@ -35,6 +35,19 @@ def basis(knots, x, xp=jnp, step=None):
     return i, xp.stack(values)
 
 
+def interpolate(x: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """The B-spline coefficients of the not-a-knot cubic through `values` at the sites `x`."""
+    return np.linalg.solve(collocation(x), values)
+
+
+def evaluate(knots, coefficients, x, xp=jnp, step=None):
+    """The cubic spline with 1-D B-spline `coefficients` on `knots` at `x` (`step` as for
+    `basis`)."""
+    i, b = basis(knots, x, xp=xp, step=step)
+    rows = coefficients[i[..., None] - 3 + np.arange(4)]
+    return xp.sum(xp.moveaxis(b, 0, -1) * rows, axis=-1)
+
+
 def collocation(x: np.ndarray) -> np.ndarray:
     """The matrix A[k, j] = B_j(x_k) of the not-a-knot cubic spline on sites x."""
     knots = not_a_knot(x)

@@ -33,7 +33,7 @@ import numpy as np
 from .._physics.models import AbstractForceModel
 from .._util.files import data_file
 from .._util.lookup import Lookup
-from .splines import basis, cell_polynomials, collocation, not_a_knot
+from .splines import basis, cell_polynomials, collocation, evaluate, interpolate, not_a_knot
 
 TABLE_FILE = "master_tables.npz"
 # Dimensionless fields tabulated: times in T, overlap in D, force in m*·v0²/D. The impulses follow
@@ -195,17 +195,21 @@ class MasterTable(eqx.Module):
         alpha, beta, gamma = self.exponents
         return key[:2] == (alpha, beta) and (gamma is None or gamma == key[2])
 
-    def _n_basis(self, n):
+    def _n_knots(self):
+        """(the knots of the n axis, in m = ln(n + N_SHIFT), and its step)."""
         sites = n_coordinate(np.asarray(self.axes[1]), np)
-        return basis(jnp.asarray(not_a_knot(sites)), n_coordinate(n), step=float(sites[1] - sites[0]))
+        return jnp.asarray(not_a_knot(sites)), float(sites[1] - sites[0])
+
+    def _n_basis(self, n):
+        knots, step = self._n_knots()
+        return basis(knots, n_coordinate(n), step=step)
 
     def upper_edge(self, n=None):
         """A(n), the log10 Λ of the table's upper edge (at index n)."""
         if n is None:
             return jnp.asarray(self.anchor)
-        j, bj = self._n_basis(n)
-        coef = jnp.asarray(self.anchor)[j[..., None] - 3 + np.arange(4)]
-        return jnp.sum(jnp.moveaxis(bj, 0, -1) * coef, axis=-1)
+        knots, step = self._n_knots()
+        return evaluate(knots, jnp.asarray(self.anchor), n_coordinate(n), step=step)
 
     def separation_boundary(self, n=None):
         """The log10 Λ above which the collision does not separate (the ODE path at its defaults)."""
@@ -283,7 +287,7 @@ def make_table(
     )  # (fields, x, [n])
     cells = cell_polynomials(axes[0], np.moveaxis(coefficients, 0, -1))  # (cells, [n,] fields, 4)
     if len(axes) == 2:
-        anchor = np.linalg.solve(collocation(n_coordinate(axes[1], np)), np.asarray(anchor, float))
+        anchor = interpolate(n_coordinate(axes[1], np), np.asarray(anchor, float))
         boundary_n, boundary = (np.asarray(a, float) for a in boundary)
     else:
         anchor, boundary_n, boundary = np.asarray(anchor, float), np.zeros(0), np.asarray(boundary, float)
