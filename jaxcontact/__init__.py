@@ -73,6 +73,7 @@ from ._physics.paper import (
 from ._scaling import elastic_max_overlap as elastic_max_overlap, Scale as Scale, scale as scale
 from ._solve.batching import batch_mesh as batch_mesh
 from ._solve.options import SolverOptions as SolverOptions
+from ._solve.outcome import Outcome as Outcome
 from ._solve.phases import solve_scaled as solve_scaled
 from ._solve.problem import Scaled as Scaled, ScaledCollision as ScaledCollision
 from ._solve.results import Collision as Collision, Trajectory as Trajectory

@@ -194,7 +194,7 @@ def physical_rows(unit, kind) -> dict:
 
     - v0 log-uniform in [1e-4, 50] m/s, E* in [1e6, 1e12] Pa, R in [1e-5, 0.1] m, ρ in
       [100, 20000] kg/m³ (m* = ρ·4/3·π·R³);
-    - the non-Newtonian dashpot: μ log-uniform in [1, 1e9], n uniform in [0.1, 2.5];
+    - the non-Newtonian dashpot: μ log-uniform in [1, 1e9], n uniform in [0.05, 3];
     - the other models: C from a dimensionless damping Λ log-uniform in [1e-4, 1e2] (docs/equations.md,
       "Scaling"), deep into the over-damped range; the linear spring takes the stiffness of the
       Hertz contact at its elastic maximum overlap.
@@ -207,7 +207,7 @@ def physical_rows(unit, kind) -> dict:
     params = np.array([KINDS[k][:3] for k in KINDS], dtype=float)[kind]
     alpha, beta, gamma = params.T
     nn = kind == list(KINDS).index("nonnewtonian")
-    gamma = np.where(nn, 0.1 + 2.4 * unit[:, 5], 1.0)
+    gamma = np.where(nn, 0.05 + 2.95 * unit[:, 5], 1.0)
     v0, modulus, radius, density = (
         logu(0, 1e-4, 50),
         logu(1, 1e6, 1e12),

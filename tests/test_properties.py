@@ -78,15 +78,21 @@ def test_invariants_hold_and_results_do_not_depend_on_the_batch(drawn):
 @given(rows_strategy, st.floats(-2.0, 2.0), st.floats(-3.0, 3.0))
 def test_scaling_law(drawn, log_q, log_s):
     """v0 → q·v0, K → s·q²·K, m* → s·m*, C → s·q^(2-γ)·C keep D and Λ (docs/equations.md, "Scaling"):
-    the same restitution, and times divided by q."""
+    the same outcome, restitution and peak overlap, and times divided by q. Only what is physical
+    is compared: the times of a captured collision are where its solve stopped (lower bounds)."""
     rows = _rows(drawn)
     q, s = 10.0**log_q, 10.0**log_s
     scaled = dict(rows, v0=q * rows["v0"], stiffness=s * q**2 * rows["stiffness"], mass=s * rows["mass"])
     scaled["damping"] = s * q ** (2.0 - rows["gamma"]) * rows["damping"]
     a, b = _run(_jnp(rows)), _run(_jnp(scaled))
-    np.testing.assert_array_equal(np.asarray(a.separated), np.asarray(b.separated))
+    np.testing.assert_array_equal(np.asarray(a.outcome), np.asarray(b.outcome))
     np.testing.assert_allclose(np.asarray(b.restitution), np.asarray(a.restitution), atol=1e-7)
-    np.testing.assert_allclose(q * np.asarray(b.contact_time), np.asarray(a.contact_time), rtol=1e-7)
+    np.testing.assert_allclose(np.asarray(b.max_overlap), np.asarray(a.max_overlap), rtol=1e-7)
+    sep = np.asarray(a.separated)
+    for name in ("contact_time", "repulsive_time"):
+        np.testing.assert_allclose(
+            q * np.asarray(getattr(b, name))[sep], np.asarray(getattr(a, name))[sep], rtol=1e-7, err_msg=name
+        )
 
 
 @settings(max_examples=4, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])

@@ -182,7 +182,7 @@ def _config(method, optimizer, steps, tol, gradients, progress, dtype, weighted,
     if method == "optax" and optimizer is None:
         optimizer = _default_optimizer()
     dtype = jnp.result_type(float) if dtype is None else dtype
-    options = {"max_steps": 256} | {k: v for k, v in solver_options.items() if k != "adjoint"}
+    options = {k: v for k, v in solver_options.items() if k != "adjoint"}
     return Config(
         method=method,
         gradients=gradients,
@@ -292,8 +292,7 @@ def calibrate(
         (`jax.jacrev`). Both give the same exact sensitivities.
     - `progress`: a function `(iteration, loss)` called from inside the compiled loop at every
         iteration (through `jax.debug.callback`), or `None`.
-    - `**solver_options`: fields of [`SolverOptions`][] except `adjoint` (which `gradients` picks);
-        `max_steps` defaults to 256 per phase here.
+    - `**solver_options`: fields of [`SolverOptions`][] except `adjoint` (which `gradients` picks).
 
     **Returns:**
 

@@ -32,6 +32,8 @@ STATUS = (
     "the power-law index left its valid range (0 < n ≤ 5 for NonNewtonianDashpot, γ > 0 for PowerLaw); "
     "the starting model is returned",
     "a fitted collision lies outside the master table's range (fit with method='lm' or 'optax')",
+    "a simulated collision ran out of its step budget, so its restitution is unknown (NaN); raise "
+    "`max_steps`",
 )
 
 
@@ -154,6 +156,7 @@ def _simulate(theta, family, contact, v0, config):
     if config.table is not None:
         return restitution_on_table(config.table, model, contact, v0)
     out = jax.vmap(collide_one, in_axes=(None, None, 0, None))(model, contact, v0, config.options)
+    # (An exhausted solve gives NaN, which makes the loss non-finite; `fit_one` says why.)
     return out.restitution, out.separated
 
 
@@ -326,7 +329,8 @@ def fit_one(theta0, family, contact, data, config):
     finite = jnp.isfinite(loss) & ~diverged
     separated = jnp.all(separated | ~data.mask)
     outside = 3 if config.table is None else 5
-    status = jnp.select([~finite, invalid, ~converged, ~separated], [2, 4, 1, outside], 0)
+    exhausted = ~jnp.all(jnp.isfinite(fitted) | ~data.mask)
+    status = jnp.select([exhausted, ~finite, invalid, ~converged, ~separated], [6, 2, 4, 1, outside], 0)
     return Fit(
         theta=theta,
         covariance=covariance,

@@ -7,6 +7,7 @@ import numpy as np
 from .._physics.contact import Contact
 from .._physics.models import AbstractForceModel
 from .._scaling import Scale, scale_batch
+from .._solve.outcome import Outcome
 from .._solve.problem import ScaledCollision
 from .._solve.results import assemble, Collision
 from .._util.validation import is_concrete
@@ -104,6 +105,7 @@ def _dimensionless(table: MasterTable, s: Scale, x, where) -> ScaledCollision:
         impulse_repulsive=1.0 + e_rep,
         impulse_attractive=jnp.maximum(e_rep - e, 0.0),
         separated=where == SERVED,
+        outcome=jnp.where(where == SERVED, Outcome.SEPARATED, Outcome.CAPTURED).astype(jnp.int32),
         num_steps=jnp.zeros(jnp.shape(e), jnp.int32),
     )
 
@@ -116,5 +118,12 @@ def _evaluate(table: MasterTable, model, contact, v0):
     where, x = _where(table, s, log_lam)
     out = assemble(s, _dimensionless(table, s, x, where), where == SERVED)
     not_separated = where == NOT_SEPARATED
-    out = eqx.tree_at(lambda c: c.restitution, out, jnp.where(not_separated, 0.0, out.restitution))
+    out = eqx.tree_at(
+        lambda c: (c.restitution, c.outcome),
+        out,
+        (
+            jnp.where(not_separated, 0.0, out.restitution),
+            jnp.where(not_separated, Outcome.CAPTURED, out.outcome).astype(jnp.int32),
+        ),
+    )
     return out, jnp.any(where == REFUSED)

@@ -22,16 +22,19 @@ class SolverOptions(eqx.Module):
     - `solver`: a diffrax Runge-Kutta solver with dense output (default `diffrax.Dopri5()`).
     - `adjoint`: deprecated and ignored. Derivatives are exact forward sensitivities in every mode
         (`jax.grad`, `jax.vjp`, `jax.jacfwd`, `jax.jvp`); passing an adjoint warns.
-    - `max_steps`: the step budget of each of the four phases of a collision.
+    - `max_steps`: the step budget of each of the four phases of a collision (default 65536,
+        which no collision of the physical range needs: the slowest, over-damped ones that
+        creep back for hundreds of T, take about 16 000). A collision that runs out of it is
+        `Outcome.EXHAUSTED`, with NaN fields, never a number; steps cost only where taken.
     - `max_scaled_time`: the time budget in units of T = D/v0 (an elastic Hertz contact lasts
-        about 3.2 T).
+        about 3.2 T). A collision that cannot return to δ = 0 within it is captured.
     """
 
     rtol: float | None = None
     atol: float | None = None
     solver: diffrax.AbstractSolver = diffrax.Dopri5()
     adjoint: diffrax.AbstractAdjoint | None = None
-    max_steps: int = 512
+    max_steps: int = 65536
     max_scaled_time: float = 1e3
 
     def __check_init__(self):

@@ -1,5 +1,5 @@
-"""The dimensionless solve: one normal collision as a diffrax ODE with smooth ends, ended by
-events, and its exact derivatives by forward sensitivities.
+"""The dimensionless solve: one normal collision as a diffrax ODE with smooth ends and a smooth
+turn, ended by events, and its exact derivatives by forward sensitivities.
 
 With D = (m*·v0²/K)^(1/(1+α)) and T = D/v0, the overlap ξ = δ/D and its rate u = ξ' = v/v0 obey
 (docs/equations.md, "Scaling")
@@ -9,44 +9,58 @@ With D = (m*·v0²/K)^(1/(1+α)) and T = D/v0, the overlap ξ = δ/D and its rat
 
 **Smooth ends.** With β < 1 (Kuwabara-Kono's δ^(1/2), Tsuji's δ^(1/4)) the field is not smooth at
 ξ = 0: the tangent equation's coefficient β·ξ^(β-1) is singular at first touch and at separation.
-A step-size controller that sees only the state does not control the tangent's error there, and
-derivatives through such a solve were off by up to 2% (commit a8dbf20), not shrinking with rtol.
 So the overlap is carried as w = ξ^(1/q), with q (`ends_power`) chosen so that every power of ξ is
 a polynomial in w: q = 4 for Tsuji (β = 1/4), 2 for Hertz, Kuwabara-Kono, Lee-Herrmann and the
 non-Newtonian dashpot, 1 for the linear spring-dashpot, and 4 for a `PowerLaw` whose exponents are
 arrays (exact for every exponent of the named models; for others it reduces the singularity of
-ξ^β to that of w^(4β)). In w alone the motion is singular where dξ/dw = q·w^(q-1) vanishes, so the
-independent variable is s, the arc length in the (t, w) plane:
+ξ^β to that of w^(4β)).
 
-    dt/ds = a/ρ,   dw/ds = u/ρ,   du/ds = -f·a/ρ,   a = q·w^(q-1),   ρ = √(u² + a²).
+**A smooth turn.** With γ < 1 (a shear-thinning dashpot) the field is not smooth at maximum
+compression, u = 0: the tangent equation's coefficient Λ·ξ^β·γ|u|^(γ-1) diverges there, and a solve
+that controls its sensitivities collapses its step size and runs out of steps (issue 22: e = 0 and a
+zero Jacobian were returned for n < 0.45). So the rate is carried as z, u = sign(z)·|z|^p, with p
+(`rate_power`) an odd whole number that makes p·γ ≥ 3/2: u and du/dz are polynomials in z, and the
+damping sign(z)|z|^(p·γ) and its derivative in γ have bounded, continuous derivatives (p = 1, z = u,
+for the named models' γ = 1 and for γ ≥ 3/2).
 
-Near the ends (small w, |u| ~ 1) s is w itself, elsewhere it is about t; the field is smooth
-everywhere, separation is an ordinary crossing of w = 0 (the integer powers extend smoothly past it,
-where the last step overshoots), and an over-damped overlap that creeps towards 0 slows down in t,
-not in s, and runs into the time budget (s ≥ t) as before. I also tried integrating the ends in w
-and the middle in t, handing over by events: as accurate, but eight segments instead of four,
-twice the compile time, and slower.
+**The independent variable.** In w the motion is singular where dξ/dw = a = q·w^(q-1) vanishes,
+and in z where du/dz = P = p·|z|^(p-1) does, so the independent variable is s, the arc length in
+(t, w, z) (in (t, w) when p = 1):
+
+    (dt, dw, dz)/ds = (a·P, u·P, -f·a)/ρ,   ρ the norm of that vector.
+
+Near the ends s is w itself, near the turn z, elsewhere about t; the field is smooth everywhere,
+separation is an ordinary crossing of w = 0 (the integer powers extend smoothly past it, where the
+last step overshoots), and an over-damped overlap that creeps towards 0 slows down in t, not in
+s, and runs into the time budget (s ≥ t).
 
 **Phases.** Four phases of one compiled `diffeqsolve` run in a `lax.fori_loop` (the phase index is
 not batched, so `lax.switch` evaluates only its own condition), each ended by a `diffrax.Event`
 located by `SafeNewton`: 0. to the first peak of the repulsive force, or to maximum overlap if that
-comes first; 1. on to maximum overlap, u = 0; 2. on to the force turning attractive, or to
-separation; 3. through the attractive phase to separation. Maximum compression, where |u|^γ with
-γ < 1 is not smooth, is a phase boundary: no phase integrates across it.
+comes first; 1. on to maximum overlap, z = 0; 2. on to the force turning attractive, or to
+separation; 3. through the attractive phase to separation. No phase integrates across the turn.
+
+**Step control and outcomes.** The controller measures the error of (t, w, z), with z's weighted by
+p (so that the tolerance applies to u = z^p where |u| ≈ 1). A phase that runs out of `max_steps`,
+or ends non-finite, has not kept its tolerance: the collision's outcome is then
+[`Outcome.EXHAUSTED`][jaxcontact.Outcome] and every float field NaN, never a number.
 
 **Derivatives.** [`solve_scaled`][jaxcontact.solve_scaled] has a `jax.custom_jvp`. Its rule runs the
 same phases with the forward sensitivities S = ∂y/∂p in the state (p: Λ, and the exponents that
-carry a tangent), S' = f_y·S + f_p, in the step-size controller's norm, and takes at each event the
-event-time sensitivity ds*/dp = -(g_y·S + g_p)/(g_s + g_y·f). It returns the Jacobian of every
-phase end; the output tangent is that Jacobian times the input tangent, a linear map that JAX
-transposes for reverse mode. So `jax.jvp`, `jax.jacfwd`, `jax.vjp` and `jax.grad` all work and
-agree, with no adjoint to choose, and the traced graph is one augmented solve instead of the JVPs
-of diffrax's loops and root finders. Second derivatives raise `NotImplementedError`.
+carry a tangent), S' = f_y·S + f_p, and takes at each event the event-time sensitivity
+ds*/dp = -(g_y·S + g_p)/(g_s + g_y·f). S is carried, not controlled: with the field smooth at the
+ends and at the turn, the plain solve's steps serve it, so that the augmented solve takes exactly
+those steps and returns the same values (and the same outcome) as the plain one. It returns the
+Jacobian of every phase end; the output tangent is that Jacobian times the input tangent, a linear
+map that JAX transposes for reverse mode. So `jax.jvp`, `jax.jacfwd`, `jax.vjp` and `jax.grad` all
+work and agree, with no adjoint to choose, and the traced graph is one augmented solve instead of
+the JVPs of diffrax's loops and root finders. Second derivatives raise `NotImplementedError`.
 """
 
 import dataclasses
 
 import diffrax
+import optimistix as optx
 import equinox as eqx
 import jax
 from jax.extend.core import Primitive
@@ -54,7 +68,9 @@ from jax.interpreters import ad, batching, mlir
 import jax.numpy as jnp
 from jaxtyping import Array, Bool, Float, Int
 
+from .capture import certainly_captured
 from .options import SolverOptions
+from .outcome import Outcome
 from .problem import Scaled, ScaledCollision
 from .root import SafeNewton
 
@@ -62,17 +78,19 @@ PARAMETERS = ("lam", "alpha", "beta", "gamma")
 
 
 class _Ends(eqx.Module):
-    """The states (t, w, u) that make a collision's outcome, and what happened.
+    """The states (t, w, z) that make a collision's outcome, and what happened.
 
     `points` holds, in order, the end of each phase: the first force peak (or maximum overlap, if
     earlier), maximum overlap, the force turning attractive (or separation), and separation after
-    attraction; a phase that did not run holds the state where the solve stopped.
+    attraction; a phase that did not run holds the state where the solve stopped. `exhausted`:
+    a phase ran out of steps or ended non-finite (the points are then meaningless).
     """
 
     points: Float[Array, "4 3"]
     fired: Bool[Array, "4"]
     at_max: Bool[Array, ""]
     attracted: Bool[Array, ""]
+    exhausted: Bool[Array, ""]
     steps: Int[Array, ""]
 
 
@@ -97,6 +115,27 @@ def _conditions(problem, phase):
         return jnp.where(phase <= 1, y[2], y[1]).astype(default)
 
     return one, two
+
+
+def _captured(problem: Scaled, phase, options, dtype):
+    """The phases' third condition, never differentiated: on the way out (phases 2 and 3), -1 where
+    the collision is certainly captured (`certainly_captured`, with the time budget
+    `max_scaled_time` and the floor of resolved rebound speeds, 100·atol), else 1. (A float, not a
+    boolean condition: diffrax pairs a boolean one with a value in the solve's dtype, which is not
+    the default float dtype in a float32 solve under x64.)"""
+    _, atol, _ = options.tolerances(dtype)
+    budget = jnp.asarray(options.max_scaled_time, dtype)
+    default = jnp.result_type(float)
+
+    def three(s, y):
+        certain = jax.lax.cond(
+            phase >= 2,
+            lambda: certainly_captured(problem, y[0], y[1], y[2], budget, 100 * atol),
+            lambda: jnp.array(False),
+        )
+        return jnp.where(certain, -1.0, 1.0).astype(default)
+
+    return three
 
 
 def _no_second_derivative(primals, tangents):
@@ -163,63 +202,105 @@ class _Sensitivities(eqx.Module):
         return S + jnp.outer(f, ds)
 
 
+def _norm(p, k):
+    """The step-size controller's norm of the scaled error: the state's only, with the rate
+    variable z weighted by p (u = sign(z)|z|^p, so that the tolerance applies to u). The
+    sensitivities (k > 0) are carried, not controlled: the augmented solve takes the plain solve's
+    steps, and returns its values."""
+    weight = jnp.stack([jnp.ones_like(p), jnp.ones_like(p), jnp.asarray(p)])
+
+    def norm(error):
+        return optx.rms_norm((error[0] if k else error) * weight)
+
+    return norm
+
+
+class _PhaseEnd(eqx.Module):
+    """Where one phase's solve stopped: the independent variable, the state and sensitivities, the
+    event mask of its two conditions, whether it stopped because the collision is certainly
+    captured, its accepted steps, and whether it failed (ran out of steps, or ended non-finite)."""
+
+    s: Float[Array, ""]
+    y: Float[Array, "3"]
+    S: Float[Array, "3 k"]
+    mask: Bool[Array, "2"]
+    captured: Bool[Array, ""]
+    steps: Int[Array, ""]
+    failed: Bool[Array, ""]
+
+
+def _integrate(sens: _Sensitivities, phase, s, y, S, go, options, dtype) -> _PhaseEnd:
+    """Run `phase` from (s, y, S) to its event or to the time budget (nothing when `go` is False):
+    one `diffeqsolve`, with the sensitivities when `sens` has parameters."""
+    problem, k = sens.problem, len(sens.names)
+    rtol, atol, root_tol = options.tolerances(dtype)
+    conditions = _conditions(problem, phase) + (_captured(problem, phase, options, dtype),)
+    if k:
+        field, y0 = sens.vector_field, (y, S)
+        wrap = lambda g: lambda t, y, args, **kw: g(t, y[0])  # noqa: E731
+    else:
+        field, y0 = (lambda s, y, args: problem.field(s, y)), y
+        wrap = lambda g: lambda t, y, args, **kw: g(t, y)  # noqa: E731
+    s_max = jnp.asarray(options.max_scaled_time, dtype)  # s ≥ t: a budget of at most that time
+    sol = diffrax.diffeqsolve(
+        diffrax.ODETerm(field),
+        options.solver,
+        s,
+        jnp.where(go, s_max, s),
+        None,
+        y0,
+        saveat=diffrax.SaveAt(t1=True),
+        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, norm=_norm(problem.p, k)),
+        event=diffrax.Event(tuple(wrap(g) for g in conditions), SafeNewton(root_tol, root_tol), direction=False),
+        max_steps=options.max_steps,
+        throw=False,
+    )
+    s_end = sol.ts[-1]
+    state = jax.tree.map(lambda a: a[-1], sol.ys)
+    y_end = state[0] if k else state
+    # A phase that runs out of steps, or ends non-finite (a stiff solve whose last, rejected step
+    # overflowed), has not kept its tolerance. (The sensitivities are not checked here: they do not
+    # steer the steps; non-finite ones give NaN derivatives.)
+    okay = (sol.result == diffrax.RESULTS.successful) | (sol.result == diffrax.RESULTS.event_occurred)
+    failed = go & ~(okay & jnp.isfinite(s_end) & jnp.all(jnp.isfinite(y_end)))
+    return _PhaseEnd(
+        s=s_end,
+        y=y_end,
+        S=state[1] if k else S,
+        mask=jnp.stack(sol.event_mask[:2]) & go & ~failed,
+        captured=sol.event_mask[2] & go & ~failed,
+        steps=jnp.where(go, sol.stats["num_steps"], 0),
+        failed=failed,
+    )
+
+
 def _run(problem: Scaled, options, dtype, names: tuple):
     """The four phases. With `names` (parameters of `problem`), the sensitivities with respect to
     them too. Returns (`_Ends`, the Jacobian of its points, (4, 3, k))."""
-    rtol, atol, root_tol = options.tolerances(dtype)
-    newton = SafeNewton(rtol=root_tol, atol=root_tol)
-    s_max = jnp.asarray(options.max_scaled_time, dtype)  # s ≥ t: a budget of at most that time
     k = len(names)
     p = jnp.stack([jnp.asarray(getattr(problem, n), dtype) for n in names]) if k else jnp.zeros(0, dtype)
     sens = _Sensitivities(problem, names, p)
 
     def phase_solve(phase, carry):
-        s, y, S, go, points, jacs, fired, steps, at_max, attracted = carry
-        conditions = lambda problem: _conditions(problem, phase)  # noqa: E731
-        if k:
-            field, y0 = sens.vector_field, (y, S)
-            wrap = lambda g: lambda t, y, args, **kw: g(t, y[0])  # noqa: E731
-        else:
-            field, y0 = (lambda s, y, args: problem.field(s, y)), y
-            wrap = lambda g: lambda t, y, args, **kw: g(t, y)  # noqa: E731
-        sol = diffrax.diffeqsolve(
-            diffrax.ODETerm(field),
-            options.solver,
-            s,
-            jnp.where(go, s_max, s),
-            None,
-            y0,
-            saveat=diffrax.SaveAt(t1=True),
-            stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol),
-            event=diffrax.Event(tuple(wrap(g) for g in conditions(problem)), newton, direction=False),
-            max_steps=options.max_steps,
-            throw=False,
-        )
-        s_end = sol.ts[-1]
-        state = jax.tree.map(lambda a: a[-1], sol.ys)
-        y_end = state[0] if k else state
-        # A phase that ends non-finite (a stiff, over-damped solve whose last, rejected step
-        # overflowed) reports its start, with no event: the collision is then flagged as not
-        # separated, with finite fields.
-        finite = go & jnp.isfinite(s_end) & jnp.all(jnp.isfinite(y_end))
-        mask = jnp.stack(sol.event_mask) & finite
+        s, y, S, go, points, jacs, fired, steps, at_max, attracted, exhausted = carry
+        # A phase on the way out that starts certainly captured does not run (its condition, held
+        # at its start, could not cross).
+        go = go & ~(_captured(problem, phase, options, dtype)(s, y) < 0)
+        end = _integrate(sens, phase, s, y, S, go, options, dtype)
+        mask = end.mask
         hit = jnp.any(mask)
-        s_end = jnp.where(finite, s_end, s)
-        y_end = jnp.where(finite, y_end, y)
         # (The force peak and maximum overlap can fall in one step, where the peak, listed first,
         # takes the event: the rate at the end says if it was both.)
-        both = (phase == 0) & (y_end[2] <= 0)
+        both = (phase == 0) & (end.y[2] <= 0)
         if k:
-            S_end = jnp.where(finite, state[1], S)
             # A force peak that falls on maximum overlap is differentiated as maximum overlap
             # (where the overlap does not move with the event's time; the peak's force does not
             # either, being a peak).
             which = jnp.where(both, jnp.array([False, True]), mask) & hit
-            jac = sens.at_event(conditions, which, s_end, y_end, S_end)
+            conditions = lambda problem: _conditions(problem, phase)  # noqa: E731
+            jac = sens.at_event(conditions, which, end.s, end.y, end.S)
             # (A phase that does not run records the state it was handed, and its derivative.)
             jacs = jacs.at[phase].set(jnp.where(go, jac, jacs[jnp.maximum(phase - 1, 0)]))
-        else:
-            S_end = S
         # Whether the next phase runs.
         skip_next = (phase == 0) & (mask[1] | both)
         attracted = jnp.where(phase == 2, mask[0], attracted)
@@ -227,21 +308,23 @@ def _run(problem: Scaled, options, dtype, names: tuple):
             [phase == 0, phase == 1, phase == 2], [hit & ~skip_next, hit | at_max, mask[0]], False
         )
         at_max = jnp.where(phase == 0, hit & skip_next, at_max)
-        y_rec = jnp.where(go, y_end, y)
+        y_rec = jnp.where(go, end.y, y)
         return (
-            jnp.where(go, s_end, s),
+            jnp.where(go, end.s, s),
             y_rec,
-            jnp.where(go, S_end, S),
-            go_next,
+            jnp.where(go, end.S, S),
+            go_next & ~end.failed,
             points.at[phase].set(y_rec),
             jacs,
             fired.at[phase].set(hit),
-            steps + jnp.where(go, sol.stats["num_steps"], 0),
+            steps + end.steps,
             at_max,
             attracted,
+            exhausted | end.failed,
         )
 
     start = jnp.array([0.0, 0.0, 1.0], dtype)
+    false = jnp.array(False)
     init = (
         jnp.zeros((), dtype),
         start,
@@ -251,18 +334,19 @@ def _run(problem: Scaled, options, dtype, names: tuple):
         jnp.zeros((4, 3, k), dtype),
         jnp.zeros(4, bool),
         jnp.zeros((), jnp.int32),
-        jnp.array(False),
-        jnp.array(False),
+        false,
+        false,
+        false,
     )
     out = jax.lax.fori_loop(0, 4, phase_solve, init)
-    _, _, _, _, points, jacs, fired, steps, at_max, attracted = out
-    ends = _Ends(points, fired, at_max, attracted, steps)
+    _, _, _, _, points, jacs, fired, steps, at_max, attracted, exhausted = out
+    ends = _Ends(points, fired, at_max, attracted, exhausted, steps)
     return ends, jacs
 
 
 def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
     """The dimensionless outcome from the phase ends of a collision (differentiable in `points`
-    and in the problem's parameters)."""
+    and in the problem's parameters). Every float field is NaN where a phase was exhausted."""
     fired = ends.fired
     compressed = fired[1] | ends.at_max
     y0, y1, y2, y3 = points
@@ -273,26 +357,32 @@ def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
     # the turn to attraction -1 ≤ u ≤ 0 holds exactly; the clip keeps the integration error
     # (about 1e-8 at the defaults) from taking a nearly elastic restitution above 1, or a barely
     # separating one below 0.
-    u_end = jnp.clip(jnp.where(attracted, y3[2], y2[2]), -1.0, 0.0)
+    u_end = jnp.clip(problem.rate(jnp.where(attracted, y3[2], y2[2]))[0], -1.0, 0.0)
     # A crossing at a speed below the solve's resolution is the numerical end of an overlap that
     # creeps towards 0 (over-damped), not a rebound.
     resolved = -u_end > 100 * atol
-    separated = ((fired2 & ~attracted) | (attracted & fired[3])) & resolved
+    separated = ((fired2 & ~attracted) | (attracted & fired[3])) & resolved & ~ends.exhausted
     # The state at the end of the repulsive phase (or of the budget, if it never ended).
-    u_rep = jnp.where(fired2, jnp.clip(y2[2], -1.0, 0.0), y2[2])
+    u2 = problem.rate(y2[2])[0]
+    u_rep = jnp.where(fired2, jnp.clip(u2, -1.0, 0.0), u2)
     forces = jnp.stack([problem.force(y[1], y[2]) for y in (jnp.array([0.0, 0.0, 1.0]), y0, y1)])
+    nan = lambda x: jnp.where(ends.exhausted, jnp.nan, x)  # noqa: E731
+    outcome = jnp.where(
+        ends.exhausted, Outcome.EXHAUSTED, jnp.where(separated, Outcome.SEPARATED, Outcome.CAPTURED)
+    )
     return ScaledCollision(
-        restitution=jnp.where(separated, -u_end, 0.0),
-        restitution_no_attraction=jnp.where(fired2, -u_rep, 0.0),
-        contact_time=t_end,
-        repulsive_time=jnp.where(fired2, y2[0], t_end),
-        max_overlap=problem.overlap(y1[1]),
-        max_force=jnp.max(forces),
-        impulse_repulsive=1.0 - u_rep,
+        restitution=nan(jnp.where(separated, -u_end, 0.0)),
+        restitution_no_attraction=nan(jnp.where(fired2, -u_rep, 0.0)),
+        contact_time=nan(t_end),
+        repulsive_time=nan(jnp.where(fired2, y2[0], t_end)),
+        max_overlap=nan(problem.overlap(y1[1])),
+        max_force=nan(jnp.max(forces)),
+        impulse_repulsive=nan(1.0 - u_rep),
         # ≥ 0 exactly (the attraction slows the rebound); the clip keeps the integration error of a
         # creeping, barely attracted overlap from making it slightly negative.
-        impulse_attractive=jnp.where(attracted, jnp.maximum(u_end - u_rep, 0.0), 0.0),
+        impulse_attractive=nan(jnp.where(attracted, jnp.maximum(u_end - u_rep, 0.0), 0.0)),
         separated=separated,
+        outcome=outcome.astype(jnp.int32),
         num_steps=ends.steps,
     )
 
@@ -326,8 +416,10 @@ def _solve_jvp(primals, tangents, dtype):
         return _outcome(rebuilt, ends, points, atol)
 
     out, t_out = jax.jvp(outcome, (ends.points, p), (jacs @ p_dot, p_dot))
-    t_out = dataclasses.replace(t_out, separated=None, num_steps=None)
-    return out, t_out
+    # No derivative where a solve failed, or where the sensitivities overflowed.
+    failed = ends.exhausted | ~jnp.all(jnp.isfinite(jacs))
+    t_out = dataclasses.replace(t_out, separated=None, outcome=None, num_steps=None)
+    return out, jax.tree.map(lambda t: jnp.where(failed, jnp.nan, t), t_out)
 
 
 def solve_scaled(problem: Scaled, options: SolverOptions, dtype) -> ScaledCollision:

@@ -1,6 +1,8 @@
 """The dimensionless problem of one collision (docs/equations.md, "Scaling"), in the variables of
 the solve with smooth ends (see `phases.py`), and its dimensionless outcome."""
 
+import math
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -28,8 +30,50 @@ def _polynomial(w, exponent):
     return power(jnp.maximum(w, 0.0), exponent)
 
 
+# The largest p: u = z·(z²)^m with m = (p - 1)/2 < 64, six bits (see `_even_power`).
+_MAX_RATE_POWER = 127.0
+
+
+def rate_power(gamma):
+    """The p of the rate variable z, u = sign(z)·|z|^p = z·(z²)^((p-1)/2) (see `Scaled`).
+
+    1 where sign(u)|u|^γ is smooth enough at the turn u = 0: γ an odd whole number (the named
+    models' γ = 1), or γ ≥ 3/2. Otherwise the smallest odd whole number with p·γ ≥ 3/2 (at most
+    127, which covers γ ≥ 0.012): then u and du/dz are polynomials in z, and the damping
+    sign(z)|z|^(p·γ) and its derivative in γ, p·ln|z|·sign(z)|z|^(p·γ), have bounded, continuous
+    derivatives in z across the turn, where those of sign(u)|u|^γ, γ|u|^(γ-1) and |u|^γ·ln|u|,
+    diverge or are not continuous. A constant of the solve (a Python float where γ is one), never
+    differentiated: the outcome does not depend on it.
+    """
+    if isinstance(gamma, (int, float)):
+        if gamma >= 1.5 or (float(gamma).is_integer() and int(gamma) % 2 == 1):
+            return 1.0
+        return float(min(2 * math.ceil((1.5 / gamma - 1.0) / 2.0) + 1, _MAX_RATE_POWER))
+    gamma = jax.lax.stop_gradient(gamma)
+    odd = 2.0 * jnp.ceil((1.5 / gamma - 1.0) / 2.0) + 1.0
+    return jnp.where(gamma >= 1.5, 1.0, jnp.minimum(odd, _MAX_RATE_POWER))
+
+
+def _even_power(square, m):
+    """`square**m` for a whole m in [0, 63], traced or not: by the bits of m, with no
+    transcendental function (cheaper than `exp(m·log(square))` in the vector field)."""
+    if isinstance(m, (int, float)):
+        return square ** int(m)
+    m = m.astype(jnp.int32)
+    result = jnp.ones_like(square)
+    for bit in range(6):
+        result = jnp.where((m >> bit) & 1, result * square, result)
+        square = square * square
+    return result
+
+
 class Scaled(eqx.Module):
-    """The dimensionless problem: the exponents α, β, γ and the group Λ (all dimensionless)."""
+    """The dimensionless problem: the exponents α, β, γ and the group Λ (all dimensionless).
+
+    The solve carries the state (t, w, z): the time, the overlap as w = ξ^(1/q) (`q`, smooth at
+    touch and separation) and the rate as z, u = sign(z)·|z|^p (`p`, smooth at maximum
+    compression, where |u|^γ with γ < 1 is not).
+    """
 
     alpha: ArrayLike
     beta: ArrayLike
@@ -40,14 +84,26 @@ class Scaled(eqx.Module):
     def q(self) -> int:
         return ends_power(self.alpha, self.beta)
 
-    def force(self, w, u):
-        """The dimensionless force f = -ξ'' (positive = repulsive) at w = ξ^(1/q) and rate u."""
+    @property
+    def p(self):
+        return rate_power(self.gamma)
+
+    def rate(self, z):
+        """(u, du/dz) at the rate variable z: u = sign(z)·|z|^p."""
+        p = self.p
+        if isinstance(p, float) and p == 1.0:
+            return z, jnp.ones_like(z)
+        even = _even_power(z * z, (p - 1.0) / 2.0)  # |z|^(p-1), p odd
+        return z * even, p * even
+
+    def force(self, w, z):
+        """The dimensionless force f = -ξ'' (positive = repulsive) at w = ξ^(1/q) and z."""
         q = self.q
         elastic = _polynomial(w, q * self.alpha)
-        return elastic + self.lam * _polynomial(w, q * self.beta) * signed_power(u, self.gamma)
+        return elastic + self.lam * _polynomial(w, q * self.beta) * signed_power(z, self.p * self.gamma)
 
     def force_at_overlap(self, xi, u):
-        """The same force at the overlap ξ (clamped at 0)."""
+        """The same force at the overlap ξ (clamped at 0) and the rate u."""
         xi = jnp.maximum(xi, 0.0)
         return power(xi, self.alpha) + self.lam * power(xi, self.beta) * signed_power(u, self.gamma)
 
@@ -55,24 +111,34 @@ class Scaled(eqx.Module):
         """ξ = w^q."""
         return w**self.q
 
-    def field(self, s, y):
-        """d(t, w, u)/ds, with s the arc length in the (t, w) plane: dt/ds = a/ρ, dw/ds = u/ρ,
-        du/ds = -f·a/ρ, a = dξ/dw = q·w^(q-1), ρ = √(u² + a²)."""
-        _, w, u = y
+    def _direction(self, w, z):
+        """(dt, dw, dz) along the motion, unnormalised: the rates in t times a·du/dz, with
+        a = dξ/dw = q·w^(q-1)."""
         a = self.q * w ** (self.q - 1)
-        inverse = jax.lax.rsqrt(u**2 + a**2)
-        dt = a * inverse
-        return jnp.stack([dt, u * inverse, -dt * self.force(w, u)])
+        u, slope = self.rate(z)
+        return a * slope, u * slope, -a * self.force(w, z)
 
-    def force_rate(self, w, u):
-        """ρ·df/ds = ∂f/∂w·u - ∂f/∂u·f·a: the sign of df/dt where w > 0, and finite at first touch.
-        Zero at a peak of the repulsive force."""
-        a = self.q * w ** (self.q - 1)
-        f = self.force(w, u)
-        _, rate = jax.jvp(self.force, (w, u), (u, -f * a))
+    def field(self, s, y):
+        """d(t, w, z)/ds, with s the arc length in the plane (t, w) where z is u (p = 1), and in
+        (t, w, z) otherwise, where du/dz vanishes at the turn. Smooth where the motion is (w at
+        touch and separation, z at maximum compression), and s ≥ t."""
+        _, w, z = y
+        dt, dw, dz = self._direction(w, z)
+        p = self.p
+        if isinstance(p, float) and p == 1.0:
+            inverse = jax.lax.rsqrt(dt**2 + dw**2)
+        else:
+            inverse = jax.lax.rsqrt(dt**2 + dw**2 + jnp.where(p == 1, 0.0, dz**2))
+        return jnp.stack([dt * inverse, dw * inverse, dz * inverse])
+
+    def force_rate(self, w, z):
+        """ρ·df/ds (ρ the norm of the unnormalised direction): the sign of df/dt where w > 0, and
+        finite at first touch and at maximum compression. Zero at a peak of the repulsive force."""
+        _, dw, dz = self._direction(w, z)
+        _, rate = jax.jvp(self.force, (w, z), (dw, dz))
         return rate
 
-    def attraction_margin(self, w, u):
+    def attraction_margin(self, w, z):
         """Positive while the force is repulsive on the way out, zero when it turns attractive.
 
         With β < α the force -ξ^β·(ξ^(α-β) - Λ|u|^γ) on the way out turns attractive when
@@ -81,15 +147,20 @@ class Scaled(eqx.Module):
         firing) when Λ = 0.
         """
         threshold = power(self.lam, 1.0 / (self.alpha - self.beta))
-        rebound = jnp.maximum(-u, 0.0)
-        margin = self.overlap(w) - threshold * power(rebound, self.gamma / (self.alpha - self.beta))
+        rebound = jnp.maximum(-z, 0.0)  # |u| = |z|^p on the way out
+        exponent = self.p * self.gamma / (self.alpha - self.beta)
+        # The overlap signed as w (w·|w|^(q-1)): past separation, where the last step overshoots
+        # to w < 0, the margin stays negative, so that a turn to attraction just before separation
+        # is seen in the step that crosses both.
+        signed = w * jnp.abs(w) ** (self.q - 1)
+        margin = signed - threshold * power(rebound, exponent)
         return jnp.where(self.lam > 0, margin, 1.0)
 
 
 class ScaledCollision(eqx.Module):
     """The dimensionless outcome of [`solve_scaled`][jaxcontact.solve_scaled]: times in T, the
     overlap in D, the force in m*·v0²/D, impulses in m*·v0 (see [`Collision`][jaxcontact.Collision]
-    for the meaning of each field)."""
+    for the meaning of each field; `outcome` is an [`Outcome`][jaxcontact.Outcome] code)."""
 
     restitution: Float[Array, ""]
     restitution_no_attraction: Float[Array, ""]
@@ -100,4 +171,5 @@ class ScaledCollision(eqx.Module):
     impulse_repulsive: Float[Array, ""]
     impulse_attractive: Float[Array, ""]
     separated: Bool[Array, ""]
+    outcome: Int[Array, ""]
     num_steps: Int[Array, ""]

@@ -6,6 +6,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Bool, Float, Int
 
 from .._scaling import Scale
+from .outcome import Outcome
 from .problem import ScaledCollision
 
 
@@ -32,10 +33,14 @@ class Collision(eqx.Module):
         phases (the paper's eqs. 23-24), in N s, both ≥ 0. By Newton's second law they are m*
         times the velocity change over each phase; `impulse_repulsive - impulse_attractive`
         = m*·v0·(1 + e).
-    - `separated`: whether δ returned to 0 within the budget (`max_steps` per phase and
-        `max_scaled_time`) with a rebound speed the solve resolves: one below 100·atol·v0 counts
-        as not separated. (An over-damped overlap that creeps towards 0 without reaching it
-        crosses 0 numerically once it is below atol, at a speed of the order of the error.)
+    - `separated`: whether δ returned to 0 within the time budget (`max_scaled_time`) with a
+        rebound speed the solve resolves: one below 100·atol·v0 counts as not separated. (An
+        over-damped overlap that creeps towards 0 without reaching it crosses 0 numerically once
+        it is below atol, at a speed of the order of the error.) The same as
+        `outcome == Outcome.SEPARATED`.
+    - `outcome`: what became of the collision, an [`Outcome`][jaxcontact.Outcome] code (int32):
+        separated, captured (over-damped: e = 0 is the answer), the step budget exhausted (every
+        float field NaN, and its derivatives), invalid input or outside the master table (NaN).
     - `num_steps`: the number of accepted solver steps, all phases together.
     """
 
@@ -48,6 +53,7 @@ class Collision(eqx.Module):
     impulse_repulsive: Float[Array, "*batch"]
     impulse_attractive: Float[Array, "*batch"]
     separated: Bool[Array, "*batch"]
+    outcome: Int[Array, "*batch"]
     num_steps: Int[Array, "*batch"]
 
 
@@ -72,10 +78,14 @@ class Trajectory(eqx.Module):
 def assemble(scale: Scale, s: ScaledCollision, inside=True) -> Collision:
     """The [`Collision`][jaxcontact.Collision] in SI units from its dimensionless outcome `s`: times
     in T, the overlap in D, the force in m*·v0²/D and impulses in m*·v0 (`scale`). Every float
-    field is NaN, and `separated` False, where the inputs were invalid (`scale.valid`) or a
-    master table does not cover them (`inside` False)."""
+    field is NaN, and `separated` False, where the inputs were invalid (`scale.valid`,
+    `Outcome.INVALID`) or a master table does not cover them (`inside` False,
+    `Outcome.OUTSIDE_TABLE`); where the solve was exhausted they are NaN already."""
     ok = scale.valid & inside
     nan = lambda x: jnp.where(ok, x, jnp.nan)  # noqa: E731
+    outcome = jnp.where(
+        scale.valid, jnp.where(inside, s.outcome, Outcome.OUTSIDE_TABLE), Outcome.INVALID
+    ).astype(jnp.int32)
     return Collision(
         restitution=nan(s.restitution),
         restitution_no_attraction=nan(s.restitution_no_attraction),
@@ -85,6 +95,7 @@ def assemble(scale: Scale, s: ScaledCollision, inside=True) -> Collision:
         max_force=nan(scale.force * s.max_force),
         impulse_repulsive=nan(scale.momentum * s.impulse_repulsive),
         impulse_attractive=nan(scale.momentum * s.impulse_attractive),
-        separated=s.separated & ok,
+        separated=outcome == Outcome.SEPARATED,
+        outcome=outcome,
         num_steps=s.num_steps,
     )
