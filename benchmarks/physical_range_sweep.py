@@ -1,36 +1,38 @@
-"""A sweep of random parameter sets over the whole physical range (issue 6): every collision gives a
-right answer or a flagged non-answer, never a NaN or a hang.
+"""A sweep of random parameter sets over the whole physical range (issues 6 and 22): every collision
+gives a right answer or a flagged non-answer, never a wrong number, a NaN without a reason, or a
+hang.
 
 Each row draws a sphere on a wall and one force model:
 
 - v0 log-uniform in [1e-4, 50] m/s; E* in [1e6, 1e12] Pa; R in [1e-5, 0.1] m; ρ in [100, 20000]
   kg/m³ (m* = ρ·4/3·π·R³);
-- the non-Newtonian dashpot (40% of rows): μ log-uniform in [1, 1e9], n uniform in [0.1, 2.5];
+- the non-Newtonian dashpot (40% of rows): μ log-uniform in [1, 1e9], n uniform in [0.05, 3];
 - Kuwabara-Kono, Tsuji, Lee-Herrmann and the linear spring-dashpot (15% each): the damping C set
   from a dimensionless damping Λ (docs/equations.md, "Scaling") log-uniform in [1e-4, 1e2], which
   reaches far into the over-damped range, where δ need not return to 0 in finite time.
 
-All rows run as `PowerLaw` models in batched calls (`jax.lax.map` over vmapped chunks). Checked for
-every row: every field finite; 0 ≤ e ≤ 1; repulsive_time ≤ contact_time; max_force ≥ 0; max_overlap
+All rows run as `PowerLaw` models in batched calls (`jax.lax.map` over vmapped chunks), at the
+default options. Checked for every row: every field finite except where the outcome says why
+(`Outcome.EXHAUSTED`, NaN); 0 ≤ e ≤ 1; repulsive_time ≤ contact_time; max_force ≥ 0; max_overlap
 at most the elastic bound (Hertz rows); for separated rows, the momentum identity
-I_rep - I_att = m*·v0·(1 + e); for rows that did not separate, e = 0. Prints the counts, and appends
-them to `benchmarks/RESULTS.md`.
+I_rep - I_att = m*·v0·(1 + e); for rows that did not separate, e = 0. Prints the counts per
+outcome, and appends them to `benchmarks/RESULTS.md`.
 
-Then it checks that the non-separations are real (not an artefact of our solver): for a random
-sample of the rows that did not separate, and of those that did, scipy's LSODA stepper (rtol
-1e-10) integrates the same dimensionless problem over the same budget of 1000 time scales T, and the
-two verdicts are compared. For the linear spring-dashpot the verdict has a closed form: the
-dimensionless oscillator ξ'' + Λξ' + ξ = 0 returns to ξ = 0 if and only if Λ < 2, with
-e = exp(-πΛ/√(4 - Λ²)). (A rebound slower than 100·atol·v0 = 1e-8·v0 counts as not separated, in
-`collide` and in the scipy check alike: see `Collision.separated`.)
+Then it checks the outcomes against scipy: for a random sample of each outcome (at least 400
+separated and 400 captured rows), scipy's LSODA stepper (rtol 1e-10, stiff-capable) integrates the
+same dimensionless problem over the same time budget of 1000 T, and the verdicts (and the
+restitution of separated rows) are compared. A rebound slower than 100·atol·v0 = 1e-8·v0 counts as
+captured in both; rows whose scipy restitution lies within a factor 2 of that floor are listed as
+borderline. For the linear spring-dashpot the verdict has a closed form: the dimensionless
+oscillator ξ'' + Λξ' + ξ = 0 returns to ξ = 0 if and only if Λ < 2, with e = exp(-πΛ/√(4 - Λ²)).
 
-Last, the derivatives (issue 14): ∂e/∂(ln C, ln v0) by forward mode at the defaults, finite on every
-row, and on a sample of 300 separated rows within 1e-5 of central differences of tight solves.
+Last, the derivatives (issues 14 and 22): ∂e/∂(ln C, ln v0, γ) by forward mode at the defaults on
+every row, finite wherever the collision is, and on a sample of at least 2000 separated rows
+(0.001 < e < 0.999) against central differences of tight solves: none off by more than 1e-5.
 
 Run: `.venv/bin/python benchmarks/physical_range_sweep.py [N]` (default 10^5).
 """
 
-import functools
 import pathlib
 import sys
 import time
@@ -59,84 +61,112 @@ def draw(n, seed=0):
     return physical_rows(rng.uniform(size=(n, 6)), kind), np.array(list(KINDS))[kind]
 
 
-@functools.partial(jax.jit, static_argnames="max_steps")
-def _run(rows, max_steps=512):
+@jax.jit
+def _run(rows):
     def one(r):
         model = jc.PowerLaw(r["alpha"], r["beta"], r["gamma"], r["damping"], r["stiffness"])
         contact = jc.Contact(r["mass"], r["radius"], r["modulus"])
-        return jc.collide(model, contact, r["v0"][None], max_steps=max_steps)
+        return jc.collide(model, contact, r["v0"][None])
 
     out = jax.lax.map(one, rows, batch_size=128)
     return jax.tree_util.tree_map(lambda x: x[:, 0], out)
 
 
-TIGHT = dict(rtol=1e-12, atol=1e-14, max_steps=4096, solver=diffrax.Tsit5())
+TIGHT = dict(rtol=1e-12, atol=1e-14, solver=diffrax.Tsit5())
+H = 1e-5  # the central differences' step in (ln C, ln v0, γ)
 
 
 def _restitution(r, x, **options):
-    """e at x = (ln C, ln v0) for one row."""
-    model = jc.PowerLaw(r["alpha"], r["beta"], r["gamma"], jnp.exp(x[0]), r["stiffness"])
+    """e at x = (ln C, ln v0, γ) for one row."""
+    model = jc.PowerLaw(r["alpha"], r["beta"], x[2], jnp.exp(x[0]), r["stiffness"])
     contact = jc.Contact(r["mass"], r["radius"], r["modulus"])
     return jc.collide(model, contact, jnp.exp(x[1])[None], **options).restitution[0]
 
 
-def _log_inputs(rows):
-    return jnp.stack([jnp.log(rows["damping"]), jnp.log(rows["v0"])], axis=-1)
+def _inputs(rows):
+    return jnp.stack([jnp.log(rows["damping"]), jnp.log(rows["v0"]), rows["gamma"]], axis=-1)
 
 
 @jax.jit
 def _derivatives(rows):
-    """∂e/∂(ln C, ln v0) of every row at the default options (exact sensitivities, forward mode)."""
+    """∂e/∂(ln C, ln v0, γ) of every row at the default options (exact sensitivities, forward mode)."""
     one = lambda a: jax.jacfwd(lambda x: _restitution(a[0], x))(a[1])  # noqa: E731
-    return jax.lax.map(one, (rows, _log_inputs(rows)), batch_size=128)
+    return jax.lax.map(one, (rows, _inputs(rows)), batch_size=128)
 
 
 @jax.jit
-def _central(rows, h=1e-5):
-    """Central differences of tight solves (Tsit5, rtol 1e-12) in (ln C, ln v0), step h."""
+def _central(rows):
+    """Central differences of tight solves (Tsit5, rtol 1e-12) in (ln C, ln v0, γ), step H."""
 
     def one(a):
         r, x = a
-        steps = h * jnp.eye(2)
+        steps = H * jnp.eye(3)
         return jax.vmap(
-            lambda d: (_restitution(r, x + d, **TIGHT) - _restitution(r, x - d, **TIGHT)) / (2 * h)
+            lambda d: (_restitution(r, x + d, **TIGHT) - _restitution(r, x - d, **TIGHT)) / (2 * H)
         )(steps)
 
-    return jax.lax.map(one, (rows, _log_inputs(rows)), batch_size=16)
+    return jax.lax.map(one, (rows, _inputs(rows)), batch_size=16)
 
 
-def check_derivatives(rows, out, sample=300, seed=2):
-    """Lines: the derivatives are finite on every row, and on a random sample of separated rows
-    (0.001 < e < 0.999) within 1e-5 of central differences of tight solves."""
+def check_derivatives(rows, out, sample=2000, seed=2):
+    """Lines: the derivatives are finite wherever the collision is, and on a random sample of
+    separated rows (0.001 < e < 0.999) within 1e-5 of central differences of tight solves."""
     t = time.perf_counter()
     jac = np.asarray(jax.block_until_ready(_derivatives({k: jnp.asarray(v) for k, v in rows.items()})))
+    finite = np.isfinite(jac).all(axis=1)
+    answered = np.isfinite(np.asarray(out.restitution))
     lines = [
-        f"Derivatives ∂e/∂(ln C, ln v0), every row, forward mode at the defaults: "
+        f"Derivatives ∂e/∂(ln C, ln v0, γ), every row, forward mode at the defaults: "
         f"{time.perf_counter() - t:.1f} s",
-        f"  non-finite: {int(np.sum(~np.isfinite(jac).all(axis=1)))} of {len(jac)} rows",
+        f"  non-finite where the collision is finite: {int(np.sum(~finite & answered))} of {len(jac)} rows; "
+        f"NaN where it is NaN (exhausted): {int(np.sum(~finite & ~answered))}",
     ]
     e = np.asarray(out.restitution)
     candidates = np.flatnonzero(np.asarray(out.separated) & (e > 1e-3) & (e < 0.999))
     pick = np.random.default_rng(seed).choice(candidates, min(sample, len(candidates)), replace=False)
     subset = {k: jnp.asarray(v[pick]) for k, v in rows.items()}
+    t = time.perf_counter()
     fd = np.asarray(_central(subset))
     err = np.abs(jac[pick] - fd).max(axis=1)
-    lines.append(
-        f"  against central differences of tight solves, {len(pick)} sampled separated rows: "
-        f"max |error| {err.max():.2e}, median {np.median(err):.2e}, above 1e-5: {int(np.sum(err > 1e-5))}"
-    )
+    wrong = np.isfinite(jac[pick]).all(axis=1) & (err > 1e-5)
+    gamma = rows["gamma"][pick]
+    bands = []
+    for lo, hi in ((0.0, 0.4), (0.4, 1.0), (1.0, 1.0001), (1.0001, 3.1)):
+        band = (gamma >= lo) & (gamma < hi)
+        bands.append(f"[{lo}, {hi}): {int(band.sum())} rows, max {np.max(err[band], initial=0):.1e}")
+    seconds = time.perf_counter() - t
+    lines += [
+        f"  against central differences of tight solves, {len(pick)} sampled separated rows "
+        f"({seconds:.0f} s): "
+        f"max |error| {np.nanmax(err):.2e}, median {np.nanmedian(err):.2e}, "
+        f"finite and above 1e-5: {int(wrong.sum())}",
+        "  by γ: " + ", ".join(bands),
+    ]
     return lines
 
 
 def check(rows, kinds, out):
-    """A dict of counts: rows, separated, each invariant's violations, non-separations by model."""
-    separated = np.asarray(out.separated)
-    invariants = collision_invariants(out, rows["mass"], rows["v0"], rows["stiffness"], rows["alpha"])
+    """A dict of counts: rows, each outcome, each invariant's violations, outcomes by model."""
+    outcome = np.asarray(out.outcome)
+    answered = outcome != jc.Outcome.EXHAUSTED
+    captured = outcome == jc.Outcome.CAPTURED
+    invariants = collision_invariants(
+        jax.tree_util.tree_map(lambda x: np.asarray(x)[answered], out),
+        rows["mass"][answered],
+        rows["v0"][answered],
+        rows["stiffness"][answered],
+        rows["alpha"][answered],
+    )
+    sep = np.asarray(out.separated)
+    momentum = rows["mass"] * rows["v0"]
+    change = np.asarray(out.impulse_repulsive) - np.asarray(out.impulse_attractive)
+    identity = np.abs(change - momentum * (1 + np.asarray(out.restitution)))[sep] / momentum[sep]
     return {
-        "rows": len(separated),
-        "separated": int(separated.sum()),
-        **invariants,
-        "not separated, by model": {k: int(np.sum(~separated & (kinds == k))) for k in KINDS},
+        "rows": len(outcome),
+        **{f"outcome {o.name}": int(np.sum(outcome == o)) for o in jc.Outcome},
+        **{f"{k} (answered rows)": v for k, v in invariants.items()},
+        "momentum identity off by > 1e-9 m*v0 (separated rows)": int(np.sum(identity > 1e-9)),
+        "captured, by model": {k: int(np.sum(captured & (kinds == k))) for k in KINDS},
     }
 
 
@@ -148,10 +178,10 @@ def scaled_group(rows):
     )
 
 
-def scipy_separates(alpha, beta, gamma, lam, budget=1e3, max_steps=20000):
-    """Whether ξ'' = -ξ^α - Λ·ξ^β·sign(ξ')|ξ'|^γ (ξ clamped at 0), from ξ = 0, ξ' = 1, returns to
-    ξ = 0 within `budget` time scales (scipy's LSODA stepper, rtol 1e-10): True, False, or None if
-    it took more than `max_steps` steps (a stuck sphere with γ < 1 chatters about ξ' = 0)."""
+def scipy_restitution(alpha, beta, gamma, lam, budget=1e3, max_steps=200_000):
+    """The restitution of ξ'' = -ξ^α - Λ·ξ^β·sign(ξ')|ξ'|^γ (ξ clamped at 0), from ξ = 0, ξ' = 1, if
+    it returns to ξ = 0 within `budget` time scales (scipy's LSODA stepper, rtol 1e-10), else 0; or
+    None if it took more than `max_steps` steps."""
 
     def rhs(t, y):
         xi = max(y[0], 0.0)
@@ -160,59 +190,74 @@ def scipy_separates(alpha, beta, gamma, lam, budget=1e3, max_steps=20000):
     solver = LSODA(rhs, 0.0, [0.0, 1.0], budget, rtol=1e-10, atol=1e-14)
     for _ in range(max_steps):
         if solver.status != "running":
-            return False
+            return 0.0
+        y_old = solver.y.copy()
         solver.step()
         if solver.y[0] < 0.0:
-            # As in `collide`: a crossing slower than 100·atol is numerical creep, not a rebound.
-            return bool(-solver.y[1] > 1e-8)
+            # The rebound speed at the crossing, by linear interpolation over the last step.
+            frac = y_old[0] / (y_old[0] - solver.y[0])
+            return -(y_old[1] + frac * (solver.y[1] - y_old[1]))
     return None
 
 
-def verify_non_separations(rows, kinds, out, sample=200, seed=1):
-    """Compare our separated flags with scipy's on a random sample of each verdict, and with the
-    closed form for the linear spring-dashpot rows. Returns lines to print."""
+FLOOR = 1e-8  # 100·atol: the slowest rebound resolved at the defaults, in v0
+
+
+def verify_outcomes(rows, kinds, out, sample=450, seed=1):
+    """Compare our outcomes with scipy's on a random sample of each outcome (separated, captured),
+    and with the closed form for the linear spring-dashpot rows. Returns lines to print."""
     rng = np.random.default_rng(seed)
-    separated = np.asarray(out.separated)
+    outcome = np.asarray(out.outcome)
+    e = np.asarray(out.restitution)
     lam = scaled_group(rows)
     lines = []
-    for verdict in (False, True):
-        pool = np.flatnonzero(separated == verdict)
+    for verdict in (jc.Outcome.SEPARATED, jc.Outcome.CAPTURED):
+        pool = np.flatnonzero(outcome == verdict)
         picked = rng.choice(pool, min(sample, pool.size), replace=False)
-        verdicts = [
-            scipy_separates(rows["alpha"][i], rows["beta"][i], rows["gamma"][i], lam[i]) for i in picked
-        ]
-        agree = sum(v is verdict for v in verdicts)
-        undecided = sum(v is None for v in verdicts)
-        disagree = np.array([i for i, v in zip(picked, verdicts, strict=True) if v is (not verdict)], int)
+        ref = [scipy_restitution(rows["alpha"][i], rows["beta"][i], rows["gamma"][i], lam[i]) for i in picked]
+        undecided = np.array([r is None for r in ref])
+        ref = np.array([np.nan if r is None else r for r in ref])
+        says_separated = ref > FLOOR
+        borderline = (ref > FLOOR / 2) & (ref < 2 * FLOOR)
+        agree = (says_separated == (verdict == jc.Outcome.SEPARATED)) & ~undecided
+        disagree = ~agree & ~undecided & ~borderline
         lines.append(
-            f"  scipy agrees on {agree}/{picked.size} sampled rows that "
-            f"{'separated' if verdict else 'did not separate'}, undecided (over 20000 steps) on {undecided}; "
-            f"disagrees on {disagree.size}: {sorted(set(kinds[disagree].tolist()))}"
+            f"  {verdict.name}: scipy agrees on {int(agree.sum())}/{picked.size} sampled rows; borderline "
+            f"(scipy's e within 2x of {FLOOR:g}) {int((~agree & borderline).sum())}; undecided (over 200000 "
+            f"steps) {int(undecided.sum())}; disagrees on {int(disagree.sum())}: "
+            f"{sorted(set(kinds[picked[disagree]].tolist()))}"
         )
-        if disagree.size and not verdict:
-            # Rows that ran out of steps while creeping out: do they separate with 8 times the budget?
-            again = _run({k: jnp.asarray(v[disagree]) for k, v in rows.items()}, max_steps=4096)
+        if verdict == jc.Outcome.SEPARATED:
+            both = agree & says_separated
             lines.append(
-                f"    with max_steps=4096 instead of 512, {int(np.sum(again.separated))} of them separate, "
-                f"with e at most {float(np.max(again.restitution)):.2e}"
+                f"    max |e - e_scipy| where both separate: {np.max(np.abs(e[picked] - ref)[both]):.2e}"
+            )
+        for i in picked[disagree][:5]:
+            k = list(picked).index(i)
+            lines.append(
+                f"    {kinds[i]}: log10 Λ = {np.log10(lam[i]):.3f}, γ = {rows['gamma'][i]:.3f}: "
+                f"ours e = {e[i]:.3e}, scipy e = {ref[k]:.3e}"
             )
     # The linear spring-dashpot: e = exp(-πΛ/√(4 - Λ²)) for Λ < 2, and no return for Λ ≥ 2. Our
-    # flag must say e > 100·atol = 1e-8, but for a closed-form e within 1% of that floor.
+    # verdict must be e > 1e-8, but for a closed-form e within 1% of that floor.
     linear = kinds == "linear"
+    separated = np.asarray(out.separated)
     exact = np.exp(-np.pi * lam / np.sqrt(np.maximum(4.0 - lam**2, 1e-300)))[linear]
-    clear = np.abs(np.log(np.maximum(exact, 1e-300) / 1e-8)) > 0.01
-    wrong = int(np.sum(clear & ((exact > 1e-8) != separated[linear])))
-    e = np.asarray(out.restitution)[linear]
+    clear = np.abs(np.log(np.maximum(exact, 1e-300) / FLOOR)) > 0.01
+    wrong = int(np.sum(clear & ((exact > FLOOR) != separated[linear])))
+    gap = np.max(np.abs(e[linear] - exact)[separated[linear]])
     lines.append(
         f"  linear spring-dashpot rows whose flag differs from the closed form: {wrong}/{linear.sum()}; "
-        f"max |e - exp(-πΛ/√(4 - Λ²))| where separated: {np.max(np.abs(e - exact)[separated[linear]]):.2e}"
+        f"max |e - exp(-πΛ/√(4 - Λ²))| where separated: {gap:.2e}"
     )
-    steps = np.asarray(out.num_steps)[~separated]
-    if steps.size:
-        lines.append(
-            f"  solver steps of the rows that did not separate: median {np.median(steps):.0f}, "
-            f"max {steps.max()}"
-        )
+    steps = np.asarray(out.num_steps)
+    for o in (jc.Outcome.SEPARATED, jc.Outcome.CAPTURED):
+        sel = outcome == o
+        if sel.any():
+            lines.append(
+                f"  solver steps of the {o.name} rows: median {np.median(steps[sel]):.0f}, "
+                f"99th percentile {np.percentile(steps[sel], 99):.0f}, max {steps[sel].max()}"
+            )
     return lines
 
 
@@ -224,14 +269,15 @@ def main():
     seconds = time.perf_counter() - t
     counts = check(rows, kinds, out)
     log = Log(__file__)
-    log.say(f"{n} random rows (seed 0), one batched call: {seconds:.1f} s including the compile")
+    log.machine()
+    log.say(
+        f"{n} random rows (seed 0), one batched call at the defaults: {seconds:.1f} s including the compile"
+    )
     for k, v in counts.items():
         log.say(f"  {k}: {v}")
-    steps = np.asarray(out.num_steps)
-    log.say(f"  solver steps per collision: median {np.median(steps):.0f}, max {steps.max()}")
     t = time.perf_counter()
-    lines = verify_non_separations(rows, kinds, out)
-    log.say(f"Are the non-separations real? (scipy reference, {time.perf_counter() - t:.0f} s)")
+    lines = verify_outcomes(rows, kinds, out)
+    log.say(f"Are the outcomes right? (scipy reference, {time.perf_counter() - t:.0f} s)")
     for line in lines:
         log.say(line)
     for line in check_derivatives(rows, out):

@@ -62,15 +62,16 @@ def test_chunks_and_a_mesh_of_two_cpu_devices_give_the_same_results():
                 np.testing.assert_allclose(b, a, rtol=rtol, atol=atol, err_msg=f"{kwargs} {name}")
             np.testing.assert_array_equal(np.asarray(other.num_steps), np.asarray(one.num_steps))
 
-        # A mesh solves forward only, and says so under differentiation.
+        # A mesh solves forward only, and says so, in one line, under differentiation in either mode.
         import jax.numpy as jnp
         mu = lambda th: jc.collide(jc.NonNewtonianDashpot(th, 1.48), contact, v0[:4],
                                    mesh=jc.batch_mesh()).restitution
-        try:
-            jax.jacfwd(mu)(jnp.asarray(1.74e5))
-            raise AssertionError("no error")
-        except ValueError as error:
-            assert "solves forward only" in str(error), error
+        for derivative in (jax.jacfwd(mu), jax.grad(lambda th: mu(th).sum())):
+            try:
+                derivative(jnp.asarray(1.74e5))
+                raise AssertionError("no error")
+            except ValueError as error:
+                assert "solves forward only" in str(error) and chr(10) not in str(error), error
 
         # calibrate_batch: 3 datasets (padded to 4 inside), split over the 2 devices. The data are
         # Table 3's SS curve and two scaled copies; LM from a common start.

@@ -229,9 +229,14 @@ def test_robust_to_far_starts_outliers_and_unfittable_data(table3):
     assert not bool(cal[8].identifiable)
     assert abs(float(cal[8].fitted_restitution[0]) - one_velocity.mean()) < 1e-3
     assert "not identifiable" in cal[8].summary()
-    # e = 0 and e = 1 cannot be reached at finite (μ, n > 0): not converged, with the reason.
-    for i in (9, 10):
-        assert not bool(cal[i].converged) and cal[i].reason != "converged", i
+    # e = 1 cannot be reached at finite (μ, n > 0): not converged, with the reason.
+    assert not bool(cal[10].converged) and cal[10].reason != "converged"
+    # e = 0 is reached, or nearly (captured, or a rebound slower than 1e-4·v0), by any heavy enough
+    # damping: a fit that says it converged has a tiny misfit and leaves μ undetermined.
+    if bool(cal[9].converged):
+        assert float(cal[9].rms) < 1e-4 and (not bool(cal[9].identifiable) or errors[9, 0] > 10)
+    else:
+        assert cal[9].reason != "converged"
 
 
 def test_master_fit_from_two_points_and_against_calibrate(table3):

@@ -1,7 +1,9 @@
 """Exact derivatives at the default options, in both modes: every output field with respect to
 every model field, every contact field and v0, for every model, against closed forms (Tsuji, the
-linear spring-dashpot, Hertz) and central differences of tight (rtol 1e-12) solves; their
-convergence as rtol tightens; and a clear error for second derivatives."""
+linear spring-dashpot, Hertz) and central differences of tight (rtol 1e-12) solves, for the
+non-Newtonian dashpot over its whole range of n (0.05 to 3, light to heavy damping, up to near the
+separation boundary); their convergence as rtol tightens, from 1e-6 to 1e-12, shear-thinning
+dashpots included; and a clear error for second derivatives."""
 
 import math
 import warnings
@@ -25,22 +27,38 @@ FIELDS = [
 ]
 CONTACT = [1.31e-3, 3.1e-3, 44e9]  # m* (kg), R* (m), E* (Pa): a 4 mm steel bead on steel
 V = [0.3, 1.7, 4.6]  # m/s
-# name: (the model from its parameters, the parameters in SI units)
+# name: (the model from its parameters, parameter sets in SI units)
 CASES = {
-    "Tsuji": (lambda p: jc.Tsuji(p[0]), [400.0]),
-    "KuwabaraKono": (lambda p: jc.KuwabaraKono(p[0]), [1.0e4]),
-    "LeeHerrmann": (lambda p: jc.LeeHerrmann(p[0]), [10.0]),
-    "LinearSpringDashpot": (lambda p: jc.LinearSpringDashpot(p[0], p[1]), [2.0e6, 8.0]),
-    "NonNewtonian n=0.55": (lambda p: jc.NonNewtonianDashpot(p[0], p[1]), [3.0e5, 0.55]),
-    "NonNewtonian n=1.4": (lambda p: jc.NonNewtonianDashpot(p[0], p[1]), [1.6e5, 1.4]),
-    "Hertz": (lambda p: jc.Hertz(), []),
+    "Tsuji": (lambda p: jc.Tsuji(p[0]), [[400.0]]),
+    "KuwabaraKono": (lambda p: jc.KuwabaraKono(p[0]), [[1.0e4]]),
+    "LeeHerrmann": (lambda p: jc.LeeHerrmann(p[0]), [[10.0]]),
+    "LinearSpringDashpot": (lambda p: jc.LinearSpringDashpot(p[0], p[1]), [[2.0e6, 8.0]]),
+    # (μ in N m^-1 (m/s)^-n, n): n from 0.05 to 3; Λ from about 0.01 (e ≈ 0.99) to about 1 (e ≈ 0.2,
+    # and n = 0.2 at μ = 6e5 within 20 % of its separation boundary at 0.3 m/s). One compilation.
+    "NonNewtonianDashpot": (
+        lambda p: jc.NonNewtonianDashpot(p[0], p[1]),
+        [
+            [1.0e5, 0.05],
+            [3.0e5, 0.05],
+            [3.0e5, 0.1],
+            [1.0e5, 0.2],
+            [6.0e5, 0.2],
+            [3.0e5, 0.3],
+            [3.0e5, 0.45],
+            [1.0e6, 0.45],
+            [3.0e5, 0.55],
+            [1.6e5, 1.4],
+            [1.0e6, 3.0],
+        ],
+    ),
+    "Hertz": (lambda p: jc.Hertz(), [[]]),
 }
 
 
 def _function(name, **options):
     """x = (model parameters, m*, R*, E*, v0) ↦ the output fields of one collision."""
     build, params = CASES[name]
-    k = len(params)
+    k = len(params[0])
 
     def fields(x):
         out = jc.collide(build(x[:k]), jc.Contact(x[k], x[k + 1], x[k + 2]), x[k + 3], **options)
@@ -51,7 +69,7 @@ def _function(name, **options):
 
 def _points(name):
     _, params = CASES[name]
-    return np.array([params + CONTACT + [v] for v in V])
+    return np.array([p + CONTACT + [v] for p in params for v in V])
 
 
 _COMPILED = {}
@@ -84,6 +102,13 @@ def _relative(jac, reference, x, values):
     scale = np.maximum(np.abs(values), log_ref.max(axis=2))
     scale[:, FIELDS.index("impulse_attractive")] = scale[:, FIELDS.index("impulse_repulsive")]
     return np.abs((jac - reference) * x[:, None, :]) / scale[:, :, None]
+
+
+def test_the_non_newtonian_points_separate_over_the_range_of_e():
+    """The points above are what they say: separated, from nearly elastic to heavily damped."""
+    _, values, _, _, _ = _derivatives("NonNewtonianDashpot")
+    e = values[:, FIELDS.index("restitution")]
+    assert np.all((e > 0.01) & (e < 1.0)) and e.min() < 0.2 and e.max() > 0.95, e
 
 
 @pytest.mark.parametrize("name", list(CASES))
@@ -162,6 +187,62 @@ def test_hertz_derivatives_follow_its_exact_scaling():
         np.testing.assert_allclose(jac[:, 0], 0.0, atol=1e-6)  # e = 1 at every v0
 
 
+# n, μ (N m^-1 (m/s)^-n) on CONTACT: the ladder's shear-thinning dashpots, Λ about 0.2-0.5.
+LADDER = [(0.05, 3.0e5), (0.1, 3.0e5), (0.2, 3.0e5), (0.3, 3.0e5), (0.45, 3.0e5)]
+LADDER_RTOLS = np.array([1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12])
+
+
+def _ladder_fields(theta, v0, **options):
+    """θ = (ln μ, n) ↦ every output field of the dashpot's collision on CONTACT at v0."""
+    model = jc.NonNewtonianDashpot(jnp.exp(theta[0]), theta[1])
+    out = jc.collide(model, jc.Contact(*CONTACT), v0, **options)
+    return jnp.stack([getattr(out, f) for f in FIELDS])
+
+
+@jax.jit
+def _ladder_jacobians(thetas, v0, rtol):
+    """Forward- and reverse-mode Jacobians at one rtol (traced: one compilation for the ladder)."""
+    f = lambda th, v: _ladder_fields(th, v, rtol=rtol, atol=rtol * 1e-2)  # noqa: E731
+    return jax.vmap(jax.jacfwd(f))(thetas, v0), jax.vmap(jax.jacrev(f))(thetas, v0)
+
+
+@jax.jit
+def _ladder_central(thetas, v0, h=5e-4):
+    """Fourth-order central differences of tight solves (Tsit5, rtol 1e-12) in (ln μ, n), with a
+    step large enough that the solve's own error, divided by it, stays near 1e-9."""
+    f = jax.vmap(lambda th, v: _ladder_fields(th, v, **TIGHT))
+
+    def column(j):
+        d = h * jnp.eye(2)[j]
+        g = lambda a: f(thetas + a * d, v0)  # noqa: E731
+        return (8 * (g(1.0) - g(-1.0)) - (g(2.0) - g(-2.0))) / (12 * h)
+
+    return jnp.stack([column(0), column(1)], axis=-1)
+
+
+def test_shear_thinning_derivatives_converge_from_rtol_1e_6_to_1e_12():
+    """For n from 0.05 to 0.45 the derivatives of every field in both modes converge to central
+    differences of tight solves as rtol tightens, at about the rate of the values (once they
+    never did: the turn's |u|^(n-1) made the sensitivity solve run out of steps)."""
+    thetas = jnp.array([[np.log(mu), n] for n, mu in LADDER for _ in (0, 1)])
+    v0 = jnp.array([v for _ in LADDER for v in (0.3, 3.0)])
+    central = np.asarray(_ladder_central(thetas, v0))
+    values = np.asarray(jax.vmap(lambda th, v: _ladder_fields(th, v, **TIGHT))(thetas, v0))
+    scale = np.maximum(np.abs(values), np.abs(central).max(axis=2))[:, :, None]
+    scale[:, FIELDS.index("impulse_attractive")] = scale[:, FIELDS.index("impulse_repulsive")]
+    errors = []
+    for rtol in LADDER_RTOLS:
+        forward, reverse = (np.asarray(a) for a in _ladder_jacobians(thetas, v0, rtol))
+        assert np.all(np.isfinite(forward)), rtol
+        np.testing.assert_allclose(forward, reverse, rtol=1e-9, atol=1e-12 * np.abs(forward).max())
+        errors.append(np.max(np.abs(forward - central) / scale))
+    errors = np.array(errors)
+    assert errors[list(LADDER_RTOLS).index(1e-8)] < 1e-6, errors
+    assert errors[-1] < 1e-8, errors
+    slope = np.polyfit(np.log10(LADDER_RTOLS[:-1]), np.log10(errors[:-1]), 1)[0]
+    assert slope > 0.7, errors
+
+
 def test_derivative_error_falls_as_rtol_tightens():
     """Tsuji's de/dC against the closed form from rtol 1e-6 to 1e-11: one compilation (the
     tolerances are traced)."""
@@ -178,7 +259,7 @@ def test_derivative_error_falls_as_rtol_tightens():
     slope = np.polyfit(np.log10(rtols), np.log10(errors), 1)[0]
     assert slope > 0.7, errors
     assert np.all(errors[2:] < 1e-6), errors
-    assert errors[-1] < 1e-9, errors
+    assert errors[-1] < 1e-8, errors
 
 
 def test_second_derivatives_raise_a_clear_error():

@@ -142,6 +142,51 @@ def test_gradients_match_the_ode_path(table3):
         np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-7, err_msg=cls.__name__)
 
 
+def test_shear_thinning_gradients_against_the_ode_path(materials):
+    """∂e/∂(ln μ, n) of the master path on a 4 mm polypropylene-like sphere (the reproduction's
+    assumed constants) for n from 0.2 to 0.55, against the ODE path's exact derivatives of tight
+    solves: ∂e/∂ln μ within 1e-6 everywhere; ∂e/∂n within 5e-6 except for n in about
+    [0.34, 0.52], where the table's upper edge bends from the physical boundary to its line and the
+    master path's ∂e/∂n is off by up to 7e-5 (docs/master.md, "Derivatives"). At the lower end of
+    the table's n, n = 0.2, the derivative is the table's own, not halved by a clip."""
+    contact = jc.Contact.sphere_wall(jc.assumed_materials("particle/wall")["PP"], materials["SS"])
+    v0 = jnp.geomspace(0.1, 10.0, 5)
+
+    def e(theta, method, **kw):
+        model = jc.NonNewtonianDashpot(jnp.exp(theta[0]), theta[1])
+        return jc.collide(model, contact, v0, method=method, **kw).restitution
+
+    slow = jax.jit(jax.jacfwd(lambda t: e(t, "ode", **REFERENCE)))
+    for n, tol in ((0.2, 5e-6), (0.21, 5e-6), (0.3, 5e-6), (0.35, 1e-4), (0.5, 1e-4), (0.55, 5e-6)):
+        for mu in (3e3, 1e4):
+            theta = jnp.array([np.log(mu), n])
+            fast = np.asarray(jax.jacfwd(lambda t: e(t, "master"))(theta))
+            error = np.abs(fast - np.asarray(slow(theta))).max(axis=0)
+            assert error[0] < 1e-6 and error[1] < tol, (n, mu, error)
+
+
+def test_a_refusal_is_the_same_error_under_differentiation(materials):
+    """A collision the table does not serve raises the same ValueError under an eager jax.jacfwd
+    or jax.grad of the model's parameters as without (once a ConcretizationTypeError), and under
+    jit gives NaN values and derivatives with Outcome.OUTSIDE_TABLE."""
+    contact = jc.Contact.sphere_wall(jc.assumed_materials("particle/wall")["PP"], materials["SS"])
+    v0 = jnp.array([0.1, 1.0])
+
+    def e(theta):
+        model = jc.NonNewtonianDashpot(jnp.exp(theta[0]), theta[1])
+        return jc.collide(model, contact, v0, method="master").restitution
+
+    theta = jnp.array([np.log(1e5), 0.45])
+    for f in (e, jax.jacfwd(e), jax.grad(lambda t: e(t).sum())):
+        with pytest.raises(ValueError, match="outside the range the NonNewtonianDashpot table serves"):
+            f(theta)
+    jac = np.asarray(jax.jit(jax.jacfwd(e))(theta))
+    out = jax.jit(lambda t: jc.collide(jc.NonNewtonianDashpot(jnp.exp(t[0]), t[1]), contact, v0, method="master"))(
+        theta
+    )
+    assert np.all(np.asarray(out.outcome) == jc.Outcome.OUTSIDE_TABLE) and np.all(np.isnan(jac))
+
+
 def test_outside_the_tables_raises_or_flags():
     model = jc.NonNewtonianDashpot(1.6e5, 1.3)
     with pytest.raises(ValueError, match="outside the range the NonNewtonianDashpot table serves"):

@@ -1,7 +1,9 @@
 """The master path of `collide`: the tables evaluated at each collision's Λ (and n)."""
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
+from jaxtyping import Array
 import numpy as np
 
 from .._physics.contact import Contact
@@ -25,13 +27,15 @@ def collide_master(model: AbstractForceModel, contact: Contact, v0) -> Collision
     """`collide(model, contact, v0, method="master")` for a flat, float `v0` (m/s): see
     [`collide`][jaxcontact.collide]. Concrete inputs the table does not serve raise `ValueError`."""
     table = table_for(model)
-    out, refused = _evaluate(table, model, contact, v0)
-    if is_concrete(refused) and bool(refused):
-        s, log_lam = scale_batch(model, contact, v0)
-        k = int(np.argmax(np.asarray(_where(table, s, log_lam)[0]) == REFUSED))
-        n = _n(table, s)
-        n = None if n is None else float(n)
-        raise ValueError(_refusal(table, float(np.asarray(v0)[k]), float(log_lam[k]), n))
+    out, refused, where = _evaluate(table, model, contact, v0)
+    # The refusal is decided on values: concrete here also under an eager `jax.jacfwd` or
+    # `jax.grad` (the flag and the group carry no derivative), traced only under `jit`, where
+    # the refused collisions are NaN with `Outcome.OUTSIDE_TABLE`, and so are their derivatives.
+    if is_concrete((refused, where)) and bool(refused):
+        k = int(np.argmax(np.asarray(where.code) == REFUSED))
+        v = float(np.asarray(where.v0)[k])
+        n = None if where.n is None else float(where.n)
+        raise ValueError(_refusal(table, v, float(np.asarray(where.log_lam)[k]), n))
     return out
 
 
@@ -83,14 +87,20 @@ def _where(table: MasterTable, s: Scale, log_lam):
     return jnp.where(served, SERVED, jnp.where(above, NOT_SEPARATED, REFUSED)), x
 
 
+def _onto(x, low, high):
+    """`x` clipped onto [low, high], with its derivative unchanged inside, ends included (where
+    `jnp.clip`'s is halved)."""
+    return jnp.where((x >= low) & (x <= high), x, jnp.clip(x, low, high))
+
+
 def _dimensionless(table: MasterTable, s: Scale, x, where) -> ScaledCollision:
     """The table's dimensionless outcome at coordinate `x` (clipped onto the range served where it
     is not served, so that no NaN reaches a derivative of the others; `coordinate` is finite or
     +inf, and `scale_batch` harmless where the inputs are invalid)."""
     n = _n(table, s)
-    x = jnp.clip(x, *table.edges[0])
+    x = _onto(x, *table.edges[0])
     if n is not None:
-        n = jnp.clip(jnp.where(jnp.isfinite(n), n, table.edges[1][0]), *table.edges[1])
+        n = _onto(jnp.where(jnp.isfinite(n), n, table.edges[1][0]), *table.edges[1])
     f = table.at(x, n)
     e = jnp.clip(f.restitution, 0.0, 1.0)
     e_rep = jnp.clip(f.restitution_no_attraction, 0.0, 1.0)
@@ -110,12 +120,25 @@ def _dimensionless(table: MasterTable, s: Scale, x, where) -> ScaledCollision:
     )
 
 
+class _Where(eqx.Module):
+    """Where each collision lies (`SERVED`, `NOT_SEPARATED` or `REFUSED`), with its v0 (m/s),
+    log10 Λ and the table's n, for the refusal message: values only, never differentiated."""
+
+    code: Array
+    v0: Array
+    log_lam: Array
+    n: Array | None
+
+
 @eqx.filter_jit
 def _evaluate(table: MasterTable, model, contact, v0):
-    """(Collision, whether any collision was refused): one compiled evaluation of `table` (its
-    grids static, its arrays arguments)."""
+    """(Collision, whether any collision was refused, `_Where`): one compiled evaluation of
+    `table` (its grids static, its arrays arguments)."""
     s, log_lam = scale_batch(model, contact, v0)
     where, x = _where(table, s, log_lam)
+    n = _n(table, s)
+    stop = jax.lax.stop_gradient
+    located = _Where(where, stop(v0), stop(log_lam), None if n is None else stop(n))
     out = assemble(s, _dimensionless(table, s, x, where), where == SERVED)
     not_separated = where == NOT_SEPARATED
     out = eqx.tree_at(
@@ -126,4 +149,4 @@ def _evaluate(table: MasterTable, model, contact, v0):
             jnp.where(not_separated, Outcome.CAPTURED, out.outcome).astype(jnp.int32),
         ),
     )
-    return out, jnp.any(where == REFUSED)
+    return out, jnp.any(where == REFUSED), located

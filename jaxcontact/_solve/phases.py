@@ -417,9 +417,11 @@ def _solve_jvp(primals, tangents, dtype):
 
     out, t_out = jax.jvp(outcome, (ends.points, p), (jacs @ p_dot, p_dot))
     # No derivative where a solve failed, or where the sensitivities overflowed.
-    failed = ends.exhausted | ~jnp.all(jnp.isfinite(jacs))
+    # (A factor, not a `where`, so that reverse mode, which transposes this linear map, gives NaN
+    # too.)
+    failed = jnp.where(ends.exhausted | ~jnp.all(jnp.isfinite(jacs)), jnp.nan, 1.0)
     t_out = dataclasses.replace(t_out, separated=None, outcome=None, num_steps=None)
-    return out, jax.tree.map(lambda t: jnp.where(failed, jnp.nan, t), t_out)
+    return out, jax.tree.map(lambda t: t * failed, t_out)
 
 
 def solve_scaled(problem: Scaled, options: SolverOptions, dtype) -> ScaledCollision:

@@ -81,8 +81,10 @@ def assemble(scale: Scale, s: ScaledCollision, inside=True) -> Collision:
     field is NaN, and `separated` False, where the inputs were invalid (`scale.valid`,
     `Outcome.INVALID`) or a master table does not cover them (`inside` False,
     `Outcome.OUTSIDE_TABLE`); where the solve was exhausted they are NaN already."""
-    ok = scale.valid & inside
-    nan = lambda x: jnp.where(ok, x, jnp.nan)  # noqa: E731
+    # Invalid input: NaN values with zero derivatives (so that masking those rows out leaves the
+    # derivatives of the rest of a batch finite). Outside a table: no answer, NaN derivatives too.
+    outside = jnp.where(scale.valid & ~inside, jnp.nan, 1.0)
+    nan = lambda x: jnp.where(scale.valid, x, jnp.nan) * outside  # noqa: E731
     outcome = jnp.where(
         scale.valid, jnp.where(inside, s.outcome, Outcome.OUTSIDE_TABLE), Outcome.INVALID
     ).astype(jnp.int32)

@@ -38,6 +38,7 @@ class Series(eqx.Module):
     impulse_repulsive: np.ndarray
     impulse_attractive: np.ndarray
     separated: np.ndarray
+    outcome: np.ndarray
     num_steps: np.ndarray
 
 
