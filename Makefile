@@ -28,7 +28,7 @@ lint: $(STAMP_TEST)
 	$(BIN)/ruff format --check .
 
 # The slowest test files first, so that the two workers finish together.
-SLOW_FIRST := tests/test_notebooks.py tests/test_calibrate.py tests/test_calibrate_master.py tests/test_reproduce.py tests/test_lammps.py tests/test_lammps_example.py tests/test_calibrate_optax.py tests/test_batching.py tests/test_bad_input.py tests/test_gradients.py tests/test_properties.py tests/test_master.py
+SLOW_FIRST := tests/test_notebooks.py tests/test_calibrate.py tests/test_calibrate_soft.py tests/test_calibrate_master.py tests/test_reproduce.py tests/test_lammps.py tests/test_lammps_example.py tests/test_calibrate_optax.py tests/test_batching.py tests/test_bad_input.py tests/test_gradients.py tests/test_properties.py tests/test_master.py
 TESTS := $(SLOW_FIRST) $(filter-out $(SLOW_FIRST),$(sort $(wildcard tests/test_*.py)))
 
 test: $(STAMP_TEST) lint docs
@@ -48,6 +48,7 @@ bench: $(STAMP_TEST)
 	$(BIN)/python benchmarks/collide_timing.py
 	$(BIN)/python benchmarks/calibration_timing.py
 	$(BIN)/python benchmarks/physical_range_sweep.py
+	$(BIN)/python benchmarks/derivative_accuracy.py
 	$(BIN)/python benchmarks/master_timing.py
 	$(BIN)/python benchmarks/compile_timing.py
 

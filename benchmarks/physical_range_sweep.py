@@ -20,7 +20,8 @@ outcome, and appends them to `benchmarks/RESULTS.md`.
 
 Then it checks the outcomes against scipy: for a random sample of each outcome (at least 400
 separated and 400 captured rows), scipy's LSODA stepper (rtol 1e-10, stiff-capable) integrates the
-same dimensionless problem over the same time budget of 1000 T, and the verdicts (and the
+same dimensionless problem over the same time budget of 1000 T, in two pieces (the compression in
+(ξ, u), the rebound in (ξ, ln v), where an over-damped creep is smooth), and the verdicts (and the
 restitution of separated rows) are compared. A rebound slower than 100·atol·v0 = 1e-8·v0 counts as
 captured in both; rows whose scipy restitution lies within a factor 2 of that floor are listed as
 borderline. For the linear spring-dashpot the verdict has a closed form: the dimensionless
@@ -43,7 +44,7 @@ import jax
 jax.config.update("jax_enable_x64", True)
 import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
-from scipy.integrate import LSODA  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
 
 import jaxcontact as jc  # noqa: E402
 
@@ -108,9 +109,10 @@ def _central(rows):
     return jax.lax.map(one, (rows, _inputs(rows)), batch_size=16)
 
 
-def check_derivatives(rows, out, sample=2000, seed=2):
+def check_derivatives(rows, kinds, out, sample=2100, seed=2):
     """Lines: the derivatives are finite wherever the collision is, and on a random sample of
-    separated rows (0.001 < e < 0.999) within 1e-5 of central differences of tight solves."""
+    separated rows (0.001 < e < 0.999), stratified by model and by γ, within 1e-5 of central
+    differences of tight solves."""
     t = time.perf_counter()
     jac = np.asarray(jax.block_until_ready(_derivatives({k: jnp.asarray(v) for k, v in rows.items()})))
     finite = np.isfinite(jac).all(axis=1)
@@ -122,14 +124,26 @@ def check_derivatives(rows, out, sample=2000, seed=2):
         f"NaN where it is NaN (exhausted): {int(np.sum(~finite & ~answered))}",
     ]
     e = np.asarray(out.restitution)
-    candidates = np.flatnonzero(np.asarray(out.separated) & (e > 1e-3) & (e < 0.999))
-    pick = np.random.default_rng(seed).choice(candidates, min(sample, len(candidates)), replace=False)
+    candidates = np.asarray(out.separated) & (e > 1e-3) & (e < 0.999)
+    # Stratified: a fifth of the sample from each model, the non-Newtonian fifth in three bands of γ.
+    rng = np.random.default_rng(seed)
+    gamma = rows["gamma"]
+    strata = [kinds == k for k in KINDS if k != "nonnewtonian"]
+    nn = kinds == "nonnewtonian"
+    strata += [nn & (gamma < 0.4), nn & (gamma >= 0.4) & (gamma < 1.0), nn & (gamma >= 1.0)]
+    sizes = [sample // 5] * 4 + [sample // 15, sample // 15, sample // 5 - 2 * (sample // 15)]
+    pick = np.concatenate(
+        [
+            rng.choice(np.flatnonzero(candidates & s), min(k, int(np.sum(candidates & s))), replace=False)
+            for s, k in zip(strata, sizes, strict=True)
+        ]
+    )
     subset = {k: jnp.asarray(v[pick]) for k, v in rows.items()}
     t = time.perf_counter()
     fd = np.asarray(_central(subset))
     err = np.abs(jac[pick] - fd).max(axis=1)
     wrong = np.isfinite(jac[pick]).all(axis=1) & (err > 1e-5)
-    gamma = rows["gamma"][pick]
+    gamma = gamma[pick]
     bands = []
     for lo, hi in ((0.0, 0.4), (0.4, 1.0), (1.0, 1.0001), (1.0001, 3.1)):
         band = (gamma >= lo) & (gamma < hi)
@@ -178,26 +192,43 @@ def scaled_group(rows):
     )
 
 
-def scipy_restitution(alpha, beta, gamma, lam, budget=1e3, max_steps=200_000):
-    """The restitution of ξ'' = -ξ^α - Λ·ξ^β·sign(ξ')|ξ'|^γ (ξ clamped at 0), from ξ = 0, ξ' = 1, if
-    it returns to ξ = 0 within `budget` time scales (scipy's LSODA stepper, rtol 1e-10), else 0; or
-    None if it took more than `max_steps` steps."""
+def scipy_restitution(alpha, beta, gamma, lam, budget=1e3):
+    """The restitution of ξ'' = -ξ^α - Λ·ξ^β·sign(ξ')|ξ'|^γ from ξ = 0, ξ' = 1, if it returns to
+    ξ = 0 within `budget` time scales, else 0; or None if scipy gives up. scipy's LSODA (stiff-
+    capable), rtol 1e-10, in two pieces written independently of jaxcontact's solve: the
+    compression in (ξ, u) up to u = 0, then the rebound in (ξ, ln v), v = -u > 0, from 1e-12 T
+    after the turn (where v = ξ_max^α·1e-12 to first order). In ln v the creep of an over-damped
+    rebound is smooth, where in u, within atol of 0 for γ < 1, it chatters."""
 
-    def rhs(t, y):
+    def compression(t, y):
         xi = max(y[0], 0.0)
         return [y[1], -(xi**alpha) - lam * xi**beta * np.sign(y[1]) * abs(y[1]) ** gamma]
 
-    solver = LSODA(rhs, 0.0, [0.0, 1.0], budget, rtol=1e-10, atol=1e-14)
-    for _ in range(max_steps):
-        if solver.status != "running":
-            return 0.0
-        y_old = solver.y.copy()
-        solver.step()
-        if solver.y[0] < 0.0:
-            # The rebound speed at the crossing, by linear interpolation over the last step.
-            frac = y_old[0] / (y_old[0] - solver.y[0])
-            return -(y_old[1] + frac * (solver.y[1] - y_old[1]))
-    return None
+    def turn(t, y):
+        return y[1]
+
+    turn.terminal, turn.direction = True, -1
+    kw = dict(method="LSODA", rtol=1e-10, atol=1e-14)
+    first = solve_ivp(compression, (0.0, budget), [0.0, 1.0], events=turn, **kw)
+    if not first.t_events[0].size:
+        return None if first.status < 0 else 0.0
+    t0, xi0 = first.t_events[0][0], first.y_events[0][0][0]
+    start = 1e-12
+
+    def rebound(t, y):
+        xi, v = max(y[0], 0.0), np.exp(y[1])
+        return [-v, (xi**alpha - lam * xi**beta * v**gamma) / v]
+
+    def separation(t, y):
+        return y[0]
+
+    separation.terminal, separation.direction = True, -1
+    second = solve_ivp(
+        rebound, (t0 + start, budget), [xi0, np.log(xi0**alpha * start)], events=separation, **kw
+    )
+    if second.t_events[0].size:
+        return float(np.exp(second.y_events[0][0][1]))
+    return None if second.status < 0 else 0.0
 
 
 FLOOR = 1e-8  # 100·atol: the slowest rebound resolved at the defaults, in v0
@@ -223,8 +254,8 @@ def verify_outcomes(rows, kinds, out, sample=450, seed=1):
         disagree = ~agree & ~undecided & ~borderline
         lines.append(
             f"  {verdict.name}: scipy agrees on {int(agree.sum())}/{picked.size} sampled rows; borderline "
-            f"(scipy's e within 2x of {FLOOR:g}) {int((~agree & borderline).sum())}; undecided (over 200000 "
-            f"steps) {int(undecided.sum())}; disagrees on {int(disagree.sum())}: "
+            f"(scipy's e within 2x of {FLOOR:g}) {int((~agree & borderline).sum())}; scipy failed on "
+            f"{int(undecided.sum())}; disagrees on {int(disagree.sum())}: "
             f"{sorted(set(kinds[picked[disagree]].tolist()))}"
         )
         if verdict == jc.Outcome.SEPARATED:
@@ -280,7 +311,7 @@ def main():
     log.say(f"Are the outcomes right? (scipy reference, {time.perf_counter() - t:.0f} s)")
     for line in lines:
         log.say(line)
-    for line in check_derivatives(rows, out):
+    for line in check_derivatives(rows, kinds, out):
         log.say(line)
     log.append()
 

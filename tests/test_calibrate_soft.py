@@ -36,9 +36,8 @@ def polypropylene(materials):
     """PP on the SS plate: contact, Table 3 model, and its noise-free restitution at PP_V."""
     contact = jc.Contact.sphere_wall(jc.assumed_materials("particle/wall")["PP"], materials["SS"])
     true = jc.particle_wall_parameters()["PP"].model()
-    e = _reference_restitution(
-        float(contact.mass), float(contact.radius), float(contact.modulus), float(true.mu), float(true.n), PP_V
-    )
+    properties = (contact.mass, contact.radius, contact.modulus, true.mu, true.n)
+    e = _reference_restitution(*(float(x) for x in properties), PP_V)
     return contact, true, e
 
 

@@ -181,9 +181,11 @@ def test_a_refusal_is_the_same_error_under_differentiation(materials):
         with pytest.raises(ValueError, match="outside the range the NonNewtonianDashpot table serves"):
             f(theta)
     jac = np.asarray(jax.jit(jax.jacfwd(e))(theta))
-    out = jax.jit(lambda t: jc.collide(jc.NonNewtonianDashpot(jnp.exp(t[0]), t[1]), contact, v0, method="master"))(
-        theta
-    )
+
+    def collide(t):
+        return jc.collide(jc.NonNewtonianDashpot(jnp.exp(t[0]), t[1]), contact, v0, method="master")
+
+    out = jax.jit(collide)(theta)
     assert np.all(np.asarray(out.outcome) == jc.Outcome.OUTSIDE_TABLE) and np.all(np.isnan(jac))
 
 

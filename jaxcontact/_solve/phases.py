@@ -60,13 +60,13 @@ the JVPs of diffrax's loops and root finders. Second derivatives raise `NotImple
 import dataclasses
 
 import diffrax
-import optimistix as optx
 import equinox as eqx
 import jax
 from jax.extend.core import Primitive
 from jax.interpreters import ad, batching, mlir
 import jax.numpy as jnp
 from jaxtyping import Array, Bool, Float, Int
+import optimistix as optx
 
 from .capture import certainly_captured
 from .options import SolverOptions
@@ -251,7 +251,9 @@ def _integrate(sens: _Sensitivities, phase, s, y, S, go, options, dtype) -> _Pha
         y0,
         saveat=diffrax.SaveAt(t1=True),
         stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, norm=_norm(problem.p, k)),
-        event=diffrax.Event(tuple(wrap(g) for g in conditions), SafeNewton(root_tol, root_tol), direction=False),
+        event=diffrax.Event(
+            tuple(wrap(g) for g in conditions), SafeNewton(root_tol, root_tol), direction=False
+        ),
         max_steps=options.max_steps,
         throw=False,
     )
