@@ -76,22 +76,29 @@ _COMPILED = {}
 
 
 def _derivatives(name):
-    """(x, outputs, forward-mode Jacobian, reverse-mode Jacobian) at the default options, and
-    central differences of tight solves: each (points, fields, inputs). Computed once per model."""
+    """(x, outputs, forward-mode Jacobian, reverse-mode Jacobian) at the default options, central
+    differences of tight solves (the Jacobians each (points, fields, inputs)), and the outputs as
+    computed under each mode. Computed once per model."""
     if name in _COMPILED:
         return _COMPILED[name]
     x = jnp.asarray(_points(name))
     f = _function(name)
     values = jax.jit(jax.vmap(f))(x)
-    forward = jax.jit(jax.vmap(jax.jacfwd(f)))(x)
-    reverse = jax.jit(jax.vmap(jax.jacrev(f)))(x)
+
+    def with_values(xi):  # the values computed under differentiation, as the aux output
+        y = f(xi)
+        return y, y
+
+    forward, forward_values = jax.jit(jax.vmap(jax.jacfwd(with_values, has_aux=True)))(x)
+    reverse, reverse_values = jax.jit(jax.vmap(jax.jacrev(with_values, has_aux=True)))(x)
     tight = jax.jit(jax.vmap(_function(name, **TIGHT)))
     h = 1e-5 * x
     steps = jnp.eye(x.shape[1])[None] * h[:, None, :]  # (points, inputs, inputs)
     plus = tight((x[:, None, :] + steps).reshape(-1, x.shape[1])).reshape(x.shape[0], x.shape[1], -1)
     minus = tight((x[:, None, :] - steps).reshape(-1, x.shape[1])).reshape(x.shape[0], x.shape[1], -1)
     central = np.swapaxes(np.asarray((plus - minus) / (2 * h[:, :, None])), 1, 2)
-    _COMPILED[name] = tuple(np.asarray(a) for a in (x, values, forward, reverse)) + (central,)
+    arrays = (x, values, forward, reverse, central, forward_values, reverse_values)
+    _COMPILED[name] = tuple(np.asarray(a) for a in arrays)
     return _COMPILED[name]
 
 
@@ -106,20 +113,32 @@ def _relative(jac, reference, x, values):
 
 def test_the_non_newtonian_points_separate_over_the_range_of_e():
     """The points above are what they say: separated, from nearly elastic to heavily damped."""
-    _, values, _, _, _ = _derivatives("NonNewtonianDashpot")
+    _, values, *_ = _derivatives("NonNewtonianDashpot")
     e = values[:, FIELDS.index("restitution")]
     assert np.all((e > 0.01) & (e < 1.0)) and e.min() < 0.2 and e.max() > 0.95, e
 
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_both_modes_match_central_differences_of_tight_solves(name):
-    x, values, forward, reverse, central = _derivatives(name)
+    x, values, forward, reverse, central, *_ = _derivatives(name)
     assert np.all(np.isfinite(forward)) and np.all(np.isfinite(reverse))
     for jac in (forward, reverse):
         err = _relative(jac, central, x, values)
         assert np.max(err) < 1e-6, (name, np.unravel_index(np.argmax(err), err.shape), np.max(err))
     # The two modes transpose one linear map: they agree to rounding.
     np.testing.assert_allclose(forward, reverse, rtol=1e-9, atol=1e-12 * np.abs(forward).max())
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_the_values_under_differentiation_are_the_plain_ones(name):
+    """Differentiating does not change the answer: every output computed under `jax.jacfwd` and
+    `jax.jacrev` equals the undifferentiated one at the same options, to 1e-9 of its scale."""
+    x, values, _, _, central, forward_values, reverse_values = _derivatives(name)
+    scale = np.maximum(np.abs(values), np.abs(central * x[:, None, :]).max(axis=2))
+    scale[:, FIELDS.index("impulse_attractive")] = scale[:, FIELDS.index("impulse_repulsive")]
+    for under in (forward_values, reverse_values):
+        err = np.abs(under - values) / scale
+        assert np.max(err) < 1e-9, (name, np.unravel_index(np.argmax(err), err.shape), np.max(err))
 
 
 def _tsuji_restitution(x):
@@ -150,7 +169,7 @@ def _lsd_exact(x):
 
 
 def test_tsuji_restitution_derivatives_match_the_closed_form():
-    x, values, forward, reverse, _ = _derivatives("Tsuji")
+    x, values, forward, reverse, *_ = _derivatives("Tsuji")
     exact = np.asarray(jax.vmap(jax.grad(_tsuji_restitution))(jnp.asarray(x)))
     np.testing.assert_allclose(values[:, 0], jax.vmap(_tsuji_restitution)(jnp.asarray(x)), rtol=1e-7)
     for jac in (forward, reverse):
@@ -159,7 +178,7 @@ def test_tsuji_restitution_derivatives_match_the_closed_form():
 
 
 def test_linear_spring_dashpot_derivatives_match_the_closed_form():
-    x, values, forward, reverse, _ = _derivatives("LinearSpringDashpot")
+    x, values, forward, reverse, *_ = _derivatives("LinearSpringDashpot")
     exact = np.asarray(jax.vmap(jax.jacfwd(_lsd_exact))(jnp.asarray(x)))
     np.testing.assert_allclose(values[:, :4], jax.vmap(_lsd_exact)(jnp.asarray(x)), rtol=1e-7)
     for jac in (forward, reverse):
@@ -170,7 +189,7 @@ def test_linear_spring_dashpot_derivatives_match_the_closed_form():
 def test_hertz_derivatives_follow_its_exact_scaling():
     """δ_max = (5m*v0²/4K)^(2/5) and t_c ∝ δ_max/v0, K = 4/3·E*·√R*: their logarithmic
     derivatives in (m*, R*, E*, v0) are (2/5, -1/5, -2/5, 4/5) and (2/5, -1/5, -2/5, -1/5)."""
-    x, values, forward, reverse, _ = _derivatives("Hertz")
+    x, values, forward, reverse, *_ = _derivatives("Hertz")
     m, radius, modulus, v0 = x.T
     dmax = (5 * m * v0**2 / (4 * 4 / 3 * modulus * np.sqrt(radius))) ** 0.4
     np.testing.assert_allclose(values[:, 3], dmax, rtol=1e-7)
@@ -220,6 +239,7 @@ def _ladder_central(thetas, v0, h=5e-4):
     return jnp.stack([column(0), column(1)], axis=-1)
 
 
+@pytest.mark.slow
 def test_shear_thinning_derivatives_converge_from_rtol_1e_6_to_1e_12():
     """For n from 0.05 to 0.45 the derivatives of every field in both modes converge to central
     differences of tight solves as rtol tightens, at about the rate of the values (once they
