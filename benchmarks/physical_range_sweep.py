@@ -223,9 +223,10 @@ def scipy_restitution(alpha, beta, gamma, lam, budget=1e3):
         return y[0]
 
     separation.terminal, separation.direction = True, -1
-    second = solve_ivp(
-        rebound, (t0 + start, budget), [xi0, np.log(xi0**alpha * start)], events=separation, **kw
-    )
+    with np.errstate(over="ignore", invalid="ignore"):  # a rejected trial step may overflow exp
+        second = solve_ivp(
+            rebound, (t0 + start, budget), [xi0, np.log(xi0**alpha * start)], events=separation, **kw
+        )
     if second.t_events[0].size:
         return float(np.exp(second.y_events[0][0][1]))
     return None if second.status < 0 else 0.0

@@ -235,6 +235,27 @@ def test_beyond_the_separation_boundary_it_says_so(name, n, above):
         jc.collide(inside, CONTACT, 1.0, method="master")
 
 
+@pytest.mark.slow
+def test_the_ode_path_stops_separating_where_the_tables_say():
+    """At the default options the ODE path's verdict flips where the master tables' separation
+    boundary lies (built at a larger step budget): separated at 0.02 below it in log10 Λ,
+    captured at 0.02 above, for every model and n from 0.2 to 1.6, and never out of steps. A
+    `PowerLaw` with K = 1, m* = 1 and v0 = 1 has Λ = C (docs/equations.md, "Scaling")."""
+    rows = []
+    for name, table in TABLES.items():
+        for n in [None] if name != "NonNewtonianDashpot" else [0.2, 0.3, 0.4, 0.5, 0.7, 0.9, 1.2, 1.6]:
+            boundary = float(table.separation_boundary(None if n is None else jnp.asarray(n)))
+            alpha, beta, gamma = table.exponents
+            rows += [
+                (alpha, beta, n if gamma is None else gamma, 10 ** (boundary + d)) for d in (-0.02, 0.02)
+            ]
+    a, b, g, lam = (jnp.asarray(c) for c in np.array(rows).T)
+    one = lambda a, b, g, c: jc.collide(jc.PowerLaw(a, b, g, c, 1.0), jc.Contact(1.0, 1.0, 1.0), 1.0)  # noqa: E731
+    outcome = np.asarray(jax.jit(jax.vmap(one))(a, b, g, lam).outcome)
+    expected = np.tile([jc.Outcome.SEPARATED, jc.Outcome.CAPTURED], len(rows) // 2)
+    assert np.array_equal(outcome, expected), [(r, o) for r, o in zip(rows, outcome, strict=True)]
+
+
 def test_inverse_recovers_table3_from_one_point(table3):
     """μ from a single (v0, e) generated from Table 3 by a tight ODE solve, to 1e-6, for every
     material; and the KK and Tsuji damping from one point of their own curves."""
