@@ -24,31 +24,9 @@ import sys
 import tempfile
 
 from _common import Log, run_json
-from compile_timing import COMPILE
+from compile_timing import COMPILE, STEADY
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-
-STEADY = """
-import json, sys
-import jax, jax.numpy as jnp, numpy as np
-jax.config.update("jax_enable_x64", True)
-from _common import median_time
-import jaxcontact as jc
-mats = jc.materials()
-sphere = sys.argv[1]
-if sphere == "PP":
-    contact = jc.Contact.sphere_wall(jc.assumed_materials("particle/wall")["PP"], mats["SS"])
-else:
-    contact = jc.Contact.sphere_wall(mats[sphere], mats["SS"])
-model = jc.particle_wall_parameters()[sphere].model()
-v = jnp.asarray(np.random.default_rng(0).uniform(0.8, 2.6, 10_000))
-def e(theta):
-    return jc.collide(jc.NonNewtonianDashpot(jnp.exp(theta[0]), theta[1]), contact, v).restitution
-theta = jnp.array([jnp.log(model.mu), model.n])
-forward, jacfwd = jax.jit(e), jax.jit(jax.jacfwd(e))
-jax.block_until_ready((forward(theta), jacfwd(theta)))
-print(json.dumps([median_time(lambda: forward(theta)) / 1e4, median_time(lambda: jacfwd(theta)) / 1e4]))
-"""
 
 ROUNDS = 3
 

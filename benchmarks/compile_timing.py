@@ -61,6 +61,7 @@ jax.block_until_ready(cal.params)
 print(json.dumps([time.perf_counter() - t, bool(cal.converged)]))
 """
 
+# The sphere is argv[1] (default SS), on the SS plate; PP with the reproduction's assumed properties.
 STEADY = """
 import json, sys
 import jax, jax.numpy as jnp, numpy as np
@@ -68,8 +69,10 @@ jax.config.update("jax_enable_x64", True)
 from _common import median_time
 import jaxcontact as jc
 mats = jc.materials()
-contact = jc.Contact.sphere_wall(mats["SS"], mats["SS"])
-model = jc.particle_wall_parameters()["SS"].model()
+sphere = sys.argv[1] if len(sys.argv) > 1 else "SS"
+particle = jc.assumed_materials("particle/wall")[sphere] if sphere == "PP" else mats[sphere]
+contact = jc.Contact.sphere_wall(particle, mats["SS"])
+model = jc.particle_wall_parameters()[sphere].model()
 v = jnp.asarray(np.random.default_rng(0).uniform(0.8, 2.6, 10_000))
 def e(theta):
     return jc.collide(jc.NonNewtonianDashpot(jnp.exp(theta[0]), theta[1]), contact, v).restitution

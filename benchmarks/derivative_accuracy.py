@@ -1,12 +1,14 @@
 """The accuracy of `collide`'s derivatives at the default options, against n (issue 22): for the
 non-Newtonian dashpot on a 4 mm steel bead (m* = 1.31 g, R* = 3.1 mm, E* = 44 GPa), n from 0.05 to
-3 and three dampings each (Λ about 0.02, 0.2 and 0.6 at 1 m/s: e from about 0.99 to 0.3), at 0.3,
-1.7 and 4.6 m/s. Every output field (restitution, both contact times, δ_max, both impulses) is
-differentiated with respect to (ln μ, n, ln v0) in forward mode (`jax.jacfwd`) and reverse mode
-(`jax.jacrev`), and compared with fourth-order central differences of tight solves (Tsit5, rtol
+3 and four dampings each (Λ = 0.02, 0.2, 0.5 and 1.5 at each velocity: e from about 0.99 to 0.2;
+Λ = 1.5 captures at n ≤ 0.2, and those rows are counted and left out), at 0.3, 1.7 and 4.6 m/s.
+Every output field (restitution, both contact times, δ_max, both impulses) is differentiated
+with respect to (ln μ, n, ln v0) in forward mode (`jax.jacfwd`) and reverse mode (`jax.jacrev`),
+and compared with fourth-order central differences of tight solves (Tsit5, rtol
 1e-12, step 5e-4). The error is |J - J_ref| over each field's scale (the largest of |f| and
 |J_ref|; the attractive impulse on the repulsive one's), the largest over fields, inputs, dampings
-and velocities. The reference's own floor is about 1e-9.
+and velocities. The reference's own floor, the same measure between the central differences at
+steps 5e-4 and 1e-3, is printed beside it.
 
 Prints one line per n and appends them to `benchmarks/RESULTS.md`.
 Run: `.venv/bin/python benchmarks/derivative_accuracy.py`.
@@ -34,7 +36,7 @@ FIELDS = (
     "impulse_attractive",
 )
 NS = (0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.2, 1.5, 2.0, 2.5, 3.0)
-LAMBDAS = (0.02, 0.2, 0.6)  # at 1 m/s
+LAMBDAS = (0.02, 0.2, 0.5, 1.5)  # at each velocity
 V = (0.3, 1.7, 4.6)  # m/s
 TIGHT = dict(rtol=1e-12, atol=1e-14, solver=diffrax.Tsit5())
 H = 5e-4
@@ -53,23 +55,25 @@ def derivatives(xs):
 
 @jax.jit
 def central(xs):
+    """Fourth-order central differences of tight solves at steps H and 2H."""
     f = jax.vmap(lambda x: fields(x, **TIGHT))
 
-    def column(j):
-        d = H * jnp.eye(3)[j]
+    def column(j, h):
+        d = h * jnp.eye(3)[j]
         g = lambda a: f(xs + a * d)  # noqa: E731
-        return (8 * (g(1.0) - g(-1.0)) - (g(2.0) - g(-2.0))) / (12 * H)
+        return (8 * (g(1.0) - g(-1.0)) - (g(2.0) - g(-2.0))) / (12 * h)
 
-    return jnp.stack([column(j) for j in range(3)], axis=-1)
+    return tuple(jnp.stack([column(j, h) for j in range(3)], axis=-1) for h in (H, 2 * H))
 
 
 def points():
-    """(ln μ, n, ln v0) for every n, damping and velocity: μ from Λ at 1 m/s (`jc.scale`)."""
+    """(ln μ, n, ln v0) for every n, damping and velocity: μ from Λ at each velocity (`jc.scale`)."""
     xs = []
     for n in NS:
-        unit = jc.scale(jc.NonNewtonianDashpot(1.0, n), CONTACT, 1.0).lam
         for lam in LAMBDAS:
-            xs += [(np.log(lam / float(unit)), n, np.log(v)) for v in V]
+            for v in V:
+                unit = jc.scale(jc.NonNewtonianDashpot(1.0, n), CONTACT, v).lam
+                xs.append((np.log(lam / float(unit)), n, np.log(v)))
     return jnp.array(xs)
 
 
@@ -79,22 +83,27 @@ def main():
     xs = points()
     t = time.perf_counter()
     values, forward, reverse = (np.asarray(a) for a in derivatives(xs))
-    reference = np.asarray(central(xs))
+    reference, coarse = (np.asarray(a) for a in central(xs))
     scale = np.maximum(np.abs(values), np.abs(reference).max(axis=2))
     scale[:, FIELDS.index("impulse_attractive")] = scale[:, FIELDS.index("impulse_repulsive")]
     log.say(f"{len(xs)} collisions, their derivatives and the references: {time.perf_counter() - t:.0f} s")
     log.say("Largest error of the derivatives of every field in (ln μ, n, ln v0), relative to its scale:")
-    log.say("   n    | e range       | forward  | reverse  | forward vs reverse")
+    log.say("   n    | e range     | captured | forward | reverse | forward vs reverse | reference floor")
     per = len(LAMBDAS) * len(V)
     for i, n in enumerate(NS):
-        rows = slice(i * per, (i + 1) * per)
-        errors = [
-            np.max(np.abs(j[rows] - reference[rows]) / scale[rows][:, :, None]) for j in (forward, reverse)
-        ]
+        rows = np.arange(i * per, (i + 1) * per)
+        captured = values[rows, 0] == 0.0
+        rows = rows[~captured]
+
+        def worst(a, rows=rows):
+            return np.max(np.abs(a[rows] - reference[rows]) / scale[rows][:, :, None])
+
+        errors = [worst(j) for j in (forward, reverse)]
         agree = np.max(np.abs(forward[rows] - reverse[rows]) / scale[rows][:, :, None])
         e = values[rows, 0]
         log.say(
-            f"  {n:5.2f} | {e.min():.3f}-{e.max():.3f} | {errors[0]:.1e}  | {errors[1]:.1e}  | {agree:.0e}"
+            f"  {n:5.2f} | {e.min():.3f}-{e.max():.3f} | {int(captured.sum()):8d} | {errors[0]:.1e} | "
+            f"{errors[1]:.1e} | {agree:.0e}              | {worst(coarse):.0e}"
         )
     log.append()
 

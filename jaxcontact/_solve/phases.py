@@ -19,9 +19,9 @@ arrays (exact for every exponent of the named models; for others it reduces the 
 compression, u = 0: the tangent equation's coefficient Λ·ξ^β·γ|u|^(γ-1) diverges there, and a solve
 that controls its sensitivities collapses its step size and runs out of steps (issue 22: e = 0 and a
 zero Jacobian were returned for n < 0.45). So the rate is carried as z, u = sign(z)·|z|^p, with p
-(`rate_power`) an odd whole number that makes p·γ ≥ 3/2: u and du/dz are polynomials in z, and the
-damping sign(z)|z|^(p·γ) and its derivative in γ have bounded, continuous derivatives (p = 1, z = u,
-for the named models' γ = 1 and for γ ≥ 3/2).
+(`rate_power`) an odd whole number that makes p·γ ≥ 2: u and du/dz are polynomials in z, and the
+damping sign(z)|z|^(p·γ) and its derivative in γ have bounded, continuous second derivatives (p = 1,
+z = u, for the named models' γ = 1 and for γ ≥ 2).
 
 **The independent variable.** In w the motion is singular where dξ/dw = a = q·w^(q-1) vanishes,
 and in z where du/dz = P = p·|z|^(p-1) does, so the independent variable is s, the arc length in
@@ -117,23 +117,25 @@ def _conditions(problem, phase):
     return one, two
 
 
-def _captured(problem: Scaled, phase, options, dtype):
-    """The phases' third condition, never differentiated: on the way out (phases 2 and 3), -1 where
-    the collision is certainly captured (`certainly_captured`, with the time budget
-    `max_scaled_time` and the floor of resolved rebound speeds, 100·atol), else 1. (A float, not a
-    boolean condition: diffrax pairs a boolean one with a value in the solve's dtype, which is not
-    the default float dtype in a float32 solve under x64.)"""
+def _captured(problem: Scaled, phase, options, dtype, first_phase=2):
+    """Whether the collision is certainly captured at a state on the way out, from `first_phase`
+    on (`certainly_captured`, with the time budget `max_scaled_time` and the floor of resolved
+    rebound speeds, 100·atol), as an event condition that is never differentiated: a boolean
+    where the solve's dtype is the default float dtype, else -1 (captured) or 1. (diffrax pairs a
+    boolean condition with a value of the solve's dtype, and a float one with the default float
+    dtype; a boolean one needs no root find.) Phases 2 and 3 check it at their start, and phase 3,
+    where an over-damped rebound creeps, at every step."""
     _, atol, _ = options.tolerances(dtype)
     budget = jnp.asarray(options.max_scaled_time, dtype)
     default = jnp.result_type(float)
 
     def three(s, y):
         certain = jax.lax.cond(
-            phase >= 2,
+            phase >= first_phase,
             lambda: certainly_captured(problem, y[0], y[1], y[2], budget, 100 * atol),
             lambda: jnp.array(False),
         )
-        return jnp.where(certain, -1.0, 1.0).astype(default)
+        return certain if dtype == default else jnp.where(certain, -1.0, 1.0).astype(default)
 
     return three
 
@@ -234,7 +236,7 @@ def _integrate(sens: _Sensitivities, phase, s, y, S, go, options, dtype) -> _Pha
     one `diffeqsolve`, with the sensitivities when `sens` has parameters."""
     problem, k = sens.problem, len(sens.names)
     rtol, atol, root_tol = options.tolerances(dtype)
-    conditions = _conditions(problem, phase) + (_captured(problem, phase, options, dtype),)
+    conditions = _conditions(problem, phase) + (_captured(problem, phase, options, dtype, 3),)
     if k:
         field, y0 = sens.vector_field, (y, S)
         wrap = lambda g: lambda t, y, args, **kw: g(t, y[0])  # noqa: E731
@@ -287,7 +289,8 @@ def _run(problem: Scaled, options, dtype, names: tuple):
         s, y, S, go, points, jacs, fired, steps, at_max, attracted, exhausted = carry
         # A phase on the way out that starts certainly captured does not run (its condition, held
         # at its start, could not cross).
-        go = go & ~(_captured(problem, phase, options, dtype)(s, y) < 0)
+        at_start = _captured(problem, phase, options, dtype)(s, y)
+        go = go & ~(at_start if at_start.dtype == bool else at_start < 0)
         end = _integrate(sens, phase, s, y, S, go, options, dtype)
         mask = end.mask
         hit = jnp.any(mask)

@@ -30,41 +30,31 @@ def _polynomial(w, exponent):
     return power(jnp.maximum(w, 0.0), exponent)
 
 
-# The largest p: u = z·(z²)^m with m = (p - 1)/2 < 64, six bits (see `_even_power`).
+# The largest p (see `rate_power`).
 _MAX_RATE_POWER = 127.0
+_SMOOTH = 2.0  # the least p·γ (see `rate_power`)
 
 
 def rate_power(gamma):
     """The p of the rate variable z, u = sign(z)·|z|^p = z·(z²)^((p-1)/2) (see `Scaled`).
 
     1 where sign(u)|u|^γ is smooth enough at the turn u = 0: γ an odd whole number (the named
-    models' γ = 1), or γ ≥ 3/2. Otherwise the smallest odd whole number with p·γ ≥ 3/2 (at most
-    127, which covers γ ≥ 0.012): then u and du/dz are polynomials in z, and the damping
+    models' γ = 1), or γ ≥ 2. Otherwise the smallest odd whole number with p·γ ≥ 2 (at most 127,
+    which covers γ ≥ 0.016): then u and du/dz are polynomials in z, and the damping
     sign(z)|z|^(p·γ) and its derivative in γ, p·ln|z|·sign(z)|z|^(p·γ), have bounded, continuous
-    derivatives in z across the turn, where those of sign(u)|u|^γ, γ|u|^(γ-1) and |u|^γ·ln|u|,
-    diverge or are not continuous. A constant of the solve (a Python float where γ is one), never
-    differentiated: the outcome does not depend on it.
+    second derivatives in z across the turn, where those of sign(u)|u|^γ, γ|u|^(γ-1) and
+    |u|^γ·ln|u|, diverge or are not continuous. (With p·γ = 3/2 the solve's error estimate misses
+    the turn's unbounded second derivative: derivatives of the contact times off by up to 6e-6 at
+    the defaults.) A constant of the solve (a Python float where γ is one), never differentiated:
+    the outcome does not depend on it.
     """
     if isinstance(gamma, (int, float)):
-        if gamma >= 1.5 or (float(gamma).is_integer() and int(gamma) % 2 == 1):
+        if gamma >= _SMOOTH or (float(gamma).is_integer() and int(gamma) % 2 == 1):
             return 1.0
-        return float(min(2 * math.ceil((1.5 / gamma - 1.0) / 2.0) + 1, _MAX_RATE_POWER))
+        return float(min(2 * math.ceil((_SMOOTH / gamma - 1.0) / 2.0) + 1, _MAX_RATE_POWER))
     gamma = jax.lax.stop_gradient(gamma)
-    odd = 2.0 * jnp.ceil((1.5 / gamma - 1.0) / 2.0) + 1.0
-    return jnp.where(gamma >= 1.5, 1.0, jnp.minimum(odd, _MAX_RATE_POWER))
-
-
-def _even_power(square, m):
-    """`square**m` for a whole m in [0, 63], traced or not: by the bits of m, with no
-    transcendental function (cheaper than `exp(m·log(square))` in the vector field)."""
-    if isinstance(m, (int, float)):
-        return square ** int(m)
-    m = m.astype(jnp.int32)
-    result = jnp.ones_like(square)
-    for bit in range(6):
-        result = jnp.where((m >> bit) & 1, result * square, result)
-        square = square * square
-    return result
+    odd = 2.0 * jnp.ceil((_SMOOTH / gamma - 1.0) / 2.0) + 1.0
+    return jnp.where(gamma >= _SMOOTH, 1.0, jnp.minimum(odd, _MAX_RATE_POWER))
 
 
 class Scaled(eqx.Module):
@@ -93,7 +83,14 @@ class Scaled(eqx.Module):
         p = self.p
         if isinstance(p, float) and p == 1.0:
             return z, jnp.ones_like(z)
-        even = _even_power(z * z, (p - 1.0) / 2.0)  # |z|^(p-1), p odd
+        if isinstance(p, float):
+            even = (z * z) ** int((p - 1.0) / 2.0)  # |z|^(p-1), p odd
+        else:
+            # One exp and one log: fewer operations per step than the powers of z² by the bits of
+            # (p - 1)/2. (Clamped at the smallest normal number, where its derivative is 0, as
+            # that of |z|^(p-1) is at z = 0 for p ≥ 3.)
+            square = jnp.maximum(z * z, jnp.finfo(z.dtype).tiny)
+            even = jnp.where(p == 1.0, 1.0, jnp.exp((p - 1.0) / 2.0 * jnp.log(square)))
         return z * even, p * even
 
     def force(self, w, z):
