@@ -1,7 +1,7 @@
 """The accuracy of `collide`'s derivatives at the default options, against n (issue 22): for the
 non-Newtonian dashpot on a 4 mm steel bead (m* = 1.31 g, R* = 3.1 mm, E* = 44 GPa), n from 0.05 to
 3 and four dampings each (Λ = 0.02, 0.2, 0.5 and 1.5 at each velocity: e from about 0.99 to 0.2;
-Λ = 1.5 captures at n ≤ 0.2, and those rows are counted and left out), at 0.3, 1.7 and 4.6 m/s.
+Λ = 1.5 captures at n ≤ 0.3, and those rows are counted and left out), at 0.3, 1.7 and 4.6 m/s.
 Every output field (restitution, both contact times, δ_max, both impulses) is differentiated
 with respect to (ln μ, n, ln v0) in forward mode (`jax.jacfwd`) and reverse mode (`jax.jacrev`),
 and compared with fourth-order central differences of tight solves (Tsit5, rtol

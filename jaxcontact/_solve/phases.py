@@ -117,21 +117,22 @@ def _conditions(problem, phase):
     return one, two
 
 
-def _captured(problem: Scaled, phase, options, dtype, first_phase=2):
-    """Whether the collision is certainly captured at a state on the way out, from `first_phase`
-    on (`certainly_captured`, with the time budget `max_scaled_time` and the floor of resolved
+def _captured(problem: Scaled, phase, options, dtype):
+    """Whether the collision is certainly captured at a state on the way out, in phases 2 and 3
+    (`certainly_captured`, with the time budget `max_scaled_time` and the floor of resolved
     rebound speeds, 100·atol), as an event condition that is never differentiated: a boolean
     where the solve's dtype is the default float dtype, else -1 (captured) or 1. (diffrax pairs a
     boolean condition with a value of the solve's dtype, and a float one with the default float
-    dtype; a boolean one needs no root find.) Phases 2 and 3 check it at their start, and phase 3,
-    where an over-damped rebound creeps, at every step."""
+    dtype; a boolean one needs no root find.) Checked at the start of those phases and at every
+    step: an over-damped rebound creeps in either (below the creep speed, the force never turns
+    attractive)."""
     _, atol, _ = options.tolerances(dtype)
     budget = jnp.asarray(options.max_scaled_time, dtype)
     default = jnp.result_type(float)
 
     def three(s, y):
         certain = jax.lax.cond(
-            phase >= first_phase,
+            phase >= 2,
             lambda: certainly_captured(problem, y[0], y[1], y[2], budget, 100 * atol),
             lambda: jnp.array(False),
         )
@@ -236,7 +237,7 @@ def _integrate(sens: _Sensitivities, phase, s, y, S, go, options, dtype) -> _Pha
     one `diffeqsolve`, with the sensitivities when `sens` has parameters."""
     problem, k = sens.problem, len(sens.names)
     rtol, atol, root_tol = options.tolerances(dtype)
-    conditions = _conditions(problem, phase) + (_captured(problem, phase, options, dtype, 3),)
+    conditions = _conditions(problem, phase) + (_captured(problem, phase, options, dtype),)
     if k:
         field, y0 = sens.vector_field, (y, S)
         wrap = lambda g: lambda t, y, args, **kw: g(t, y[0])  # noqa: E731
