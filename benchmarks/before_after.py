@@ -1,6 +1,7 @@
 """This tree's compile times and steady speeds against an earlier revision's, measured in one run
 (issue 22's target: within 10 % of the revision before it). Each figure comes from a fresh Python
-process, the two trees alternating, three rounds; the medians are printed with their ratio.
+process, the two trees alternating, three rounds by default; the medians are printed with their
+ratio.
 
 - compile of `jc.collide` under `jax.jit` at 128 velocities, forward and `jax.jacfwd` in
   θ = (log μ, n), LCS on SS (n = 1.72), as in `compile_timing.py` (1);
@@ -13,7 +14,8 @@ process, the two trees alternating, three rounds; the medians are printed with t
 The earlier revision is checked out with `git worktree` into a temporary folder and imported from
 there (`PYTHONPATH`), with this tree's virtual environment.
 
-Run: `.venv/bin/python benchmarks/before_after.py [REV]` (default `793ee82`, before issue 22).
+Run: `.venv/bin/python benchmarks/before_after.py [REV] [ROUNDS]` (default `793ee82`, before issue
+22, and 3 rounds).
 """
 
 import os
@@ -27,8 +29,6 @@ from _common import Log, run_json
 from compile_timing import COMPILE, STEADY
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-
-ROUNDS = 3
 
 
 def _measure(env):
@@ -60,6 +60,7 @@ NAMES = (
 
 def main():
     rev = sys.argv[1] if len(sys.argv) > 1 else "793ee82"
+    rounds = int(sys.argv[2]) if len(sys.argv) > 2 else 3
     log = Log(__file__)
     log.machine()
     with tempfile.TemporaryDirectory() as tmp:
@@ -68,13 +69,13 @@ def main():
         try:
             trees = {"this tree": None, rev: dict(os.environ, PYTHONPATH=str(old))}
             runs = {name: [] for name in trees}
-            for r in range(ROUNDS):
+            for r in range(rounds):
                 for name, env in trees.items():
                     runs[name].append(_measure(env))
-                    print(f"round {r + 1}/{ROUNDS}, {name}: done", flush=True)
+                    print(f"round {r + 1}/{rounds}, {name}: done", flush=True)
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT, check=False)
-    log.say(f"This tree against {rev}, medians of {ROUNDS} alternating rounds, each figure a fresh process:")
+    log.say(f"This tree against {rev}, medians of {rounds} alternating rounds, each figure a fresh process:")
     log.say(f"  {'':34} {'this tree':>10} {rev:>10} {'ratio':>7}")
     for i, name in enumerate(NAMES):
         ours = statistics.median(run[i] for run in runs["this tree"])
