@@ -117,25 +117,29 @@ def _conditions(problem, phase):
     return one, two
 
 
-def _captured(problem: Scaled, phase, options, dtype):
-    """Whether the collision is certainly captured at a state on the way out, in phases 2 and 3
-    (`certainly_captured`, with the time budget `max_scaled_time` and the floor of resolved
-    rebound speeds, 100·atol), as an event condition that is never differentiated: a boolean
-    where the solve's dtype is the default float dtype, else -1 (captured) or 1. (diffrax pairs a
-    boolean condition with a value of the solve's dtype, and a float one with the default float
-    dtype; a boolean one needs no root find.) Checked at the start of those phases and at every
-    step: an over-damped rebound creeps in either (below the creep speed, the force never turns
-    attractive)."""
+def _certain_capture(problem: Scaled, phase, y, options, dtype):
+    """Whether the collision is certainly captured at the state y, in phases 2 and 3 (on the way
+    out; `certainly_captured`, with the time budget `max_scaled_time` and the floor of resolved
+    rebound speeds, 100·atol). Never differentiated."""
     _, atol, _ = options.tolerances(dtype)
     budget = jnp.asarray(options.max_scaled_time, dtype)
+    return jax.lax.cond(
+        phase >= 2,
+        lambda: certainly_captured(problem, y[0], y[1], y[2], budget, 100 * atol),
+        lambda: jnp.array(False),
+    )
+
+
+def _captured(problem: Scaled, phase, options, dtype):
+    """`_certain_capture` as the phases' third event condition, checked at every step (an
+    over-damped rebound creeps in phase 2 or 3: below the creep speed, the force never turns
+    attractive): a boolean where the solve's dtype is the default float dtype, else -1 (captured)
+    or 1. (diffrax pairs a boolean condition with a value of the solve's dtype, and a float one
+    with the default float dtype; a boolean one needs no root find.)"""
     default = jnp.result_type(float)
 
     def three(s, y):
-        certain = jax.lax.cond(
-            phase >= 2,
-            lambda: certainly_captured(problem, y[0], y[1], y[2], budget, 100 * atol),
-            lambda: jnp.array(False),
-        )
+        certain = _certain_capture(problem, phase, y, options, dtype)
         return certain if dtype == default else jnp.where(certain, -1.0, 1.0).astype(default)
 
     return three
@@ -220,14 +224,13 @@ def _norm(p, k):
 
 class _PhaseEnd(eqx.Module):
     """Where one phase's solve stopped: the independent variable, the state and sensitivities, the
-    event mask of its two conditions, whether it stopped because the collision is certainly
-    captured, its accepted steps, and whether it failed (ran out of steps, or ended non-finite)."""
+    event mask of its two conditions (a stop because the collision is certainly captured fires
+    neither), its accepted steps, and whether it failed (ran out of steps, or ended non-finite)."""
 
     s: Float[Array, ""]
     y: Float[Array, "3"]
     S: Float[Array, "3 k"]
     mask: Bool[Array, "2"]
-    captured: Bool[Array, ""]
     steps: Int[Array, ""]
     failed: Bool[Array, ""]
 
@@ -273,7 +276,6 @@ def _integrate(sens: _Sensitivities, phase, s, y, S, go, options, dtype) -> _Pha
         y=y_end,
         S=state[1] if k else S,
         mask=jnp.stack(sol.event_mask[:2]) & go & ~failed,
-        captured=sol.event_mask[2] & go & ~failed,
         steps=jnp.where(go, sol.stats["num_steps"], 0),
         failed=failed,
     )
@@ -290,8 +292,7 @@ def _run(problem: Scaled, options, dtype, names: tuple):
         s, y, S, go, points, jacs, fired, steps, at_max, attracted, exhausted = carry
         # A phase on the way out that starts certainly captured does not run (its condition, held
         # at its start, could not cross).
-        at_start = _captured(problem, phase, options, dtype)(s, y)
-        go = go & ~(at_start if at_start.dtype == bool else at_start < 0)
+        go = go & ~_certain_capture(problem, phase, y, options, dtype)
         end = _integrate(sens, phase, s, y, S, go, options, dtype)
         mask = end.mask
         hit = jnp.any(mask)
