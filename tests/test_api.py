@@ -164,3 +164,26 @@ def test_import_changes_no_global_setting():
         "assert 'matplotlib.pyplot' not in sys.modules"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_a_solve_out_of_steps_is_nan_with_its_reason(contact):
+    """A step budget too small for the collision (8 steps a phase): `Outcome.EXHAUSTED`, every
+    float field NaN, and NaN derivatives in both modes, never a number. The same collision with
+    the default budget separates."""
+    v0 = jnp.array([0.5, 2.0])
+
+    def fields(log_mu, **options):
+        out = jc.collide(jc.NonNewtonianDashpot(jnp.exp(log_mu), 0.21), contact, v0, **options)
+        return out, jnp.stack([getattr(out, f) for f in ("restitution", "contact_time", "max_overlap")])
+
+    log_mu = jnp.log(5.39e3)
+    assert np.all(np.asarray(fields(log_mu)[0].outcome) == jc.Outcome.SEPARATED)
+    out, values = fields(log_mu, max_steps=8)
+    assert np.all(np.asarray(out.outcome) == jc.Outcome.EXHAUSTED) and not np.any(np.asarray(out.separated))
+    floats = [
+        getattr(out, f) for f in out.__dataclass_fields__ if f not in ("outcome", "separated", "num_steps")
+    ]
+    assert all(np.all(np.isnan(np.asarray(x))) for x in floats), out
+    forward = jax.jacfwd(lambda m: fields(m, max_steps=8)[1])(log_mu)
+    reverse = jax.jacrev(lambda m: fields(m, max_steps=8)[1])(log_mu)
+    assert np.all(np.isnan(np.asarray(forward))) and np.all(np.isnan(np.asarray(reverse)))

@@ -418,11 +418,17 @@ def _solve_jvp(primals, tangents, dtype):
     p = jnp.stack([jnp.asarray(getattr(problem, n), dtype) for n in names])
     p_dot = p_dot * _first_order_only(jnp.ones_like(p) + 0.0 * p)
 
+    # The tangents come from the outcome of the ends taken as not exhausted: the `where` that
+    # masks an exhausted solve's values would, transposed in reverse mode, drop the NaN factor
+    # below.
+    unmasked = dataclasses.replace(ends, exhausted=jnp.zeros_like(ends.exhausted))
+
     def outcome(points, p):
         rebuilt = dataclasses.replace(problem, **{n: p[i] for i, n in enumerate(names)})
-        return _outcome(rebuilt, ends, points, atol)
+        return _outcome(rebuilt, unmasked, points, atol)
 
-    out, t_out = jax.jvp(outcome, (ends.points, p), (jacs @ p_dot, p_dot))
+    _, t_out = jax.jvp(outcome, (ends.points, p), (jacs @ p_dot, p_dot))
+    out = _outcome(problem, ends, ends.points, atol)
     # No derivative where a solve failed, or where the sensitivities overflowed.
     # (A factor, not a `where`, so that reverse mode, which transposes this linear map, gives NaN
     # too.)
