@@ -30,45 +30,73 @@ and for k < 0 when t + τ ≥ budget or the energy bound at ξ_k is below the fl
 makes φ largest, c^γ = 2/(2-γ) (2 for γ ≥ 2).
 """
 
+import equinox as eqx
 import jax.numpy as jnp
+from jaxtyping import Array, Float
 
 from .problem import Scaled
 
 
-def certainly_captured(problem: Scaled, t, w, z, budget, floor):
-    """Whether the collision at the state (t, w, z) on the way out is certainly captured (see the
-    module docstring): it cannot bring the overlap back to 0 before the time `budget` (in T) at a
-    rebound speed above `floor` (in v0). Dimensionless; never for Λ = 0, nor on the way in."""
-    alpha, beta, gamma = problem.alpha, problem.beta, problem.gamma
-    lam = jnp.where(problem.lam > 0, problem.lam, 1.0)
-    v = jnp.maximum(-problem.rate(z)[0], 0.0)
-    xi = jnp.maximum(problem.overlap(w), 1e-300)
-    log_xi, log_lam = jnp.log(xi), jnp.log(lam)
-    r = (alpha - beta) / gamma
-    creep = jnp.exp(r * log_xi - log_lam / gamma)  # u_c(ξ)
-    energy = 0.5 * v**2 + xi ** (1.0 + alpha) / (1.0 + alpha)
-    low_energy = 2.0 * energy <= floor**2
-    slow = xi >= (budget - t) * jnp.maximum(v, creep)
-    # The invariant region, with the c that makes φ largest.
-    c = jnp.where(gamma < 2.0, (2.0 / (2.0 - jnp.minimum(gamma, 1.9))) ** (1.0 / gamma), 2.0)
-    log_phi = jnp.log((c**gamma - 1.0) / (r * c**2))
-    k = 2.0 * r - (1.0 + alpha)
-    log_k_now = k * log_xi - 2.0 * log_lam / gamma  # log K(ξ)
-    inside = (v <= c * creep) & (log_k_now <= log_phi)
-    # k < 0: the region holds down to ξ_k (K(ξ_k) = φ); the time to get there, and the energy left.
-    safe_k = jnp.where(k < 0, k, -1.0)
-    log_xi_k = (log_phi + 2.0 * log_lam / gamma) / safe_k
-    xi_k = jnp.exp(jnp.minimum(log_xi_k, log_xi))
-    one_minus_r = jnp.where(jnp.abs(1.0 - r) > 1e-12, 1.0 - r, 1.0)
-    integral = jnp.where(
-        jnp.abs(1.0 - r) > 1e-12,
-        (xi**one_minus_r - xi_k**one_minus_r) / one_minus_r,
-        log_xi - jnp.log(xi_k),
-    )
-    tau = jnp.exp(log_lam / gamma) / c * integral
-    creep_k = jnp.exp(r * jnp.log(xi_k) - log_lam / gamma)
-    energy_k = jnp.minimum(0.5 * (c * creep_k) ** 2 + xi_k ** (1.0 + alpha) / (1.0 + alpha), energy)
-    escapes_late = (t + tau >= budget) | (2.0 * energy_k <= floor**2)
-    region = inside & jnp.where(k >= 0, True, escapes_late)
-    out = problem.rate(z)[0] <= 0
-    return (problem.lam > 0) & out & (low_energy | slow | region)
+class CaptureBound(eqx.Module):
+    """Whether a collision on the way out is certainly captured (see the module docstring): it
+    cannot bring the overlap back to 0 before the time `budget` (in T) at a rebound speed above
+    `floor` (in v0). Never for Λ = 0, nor on the way in. Dimensionless.
+
+    What does not depend on the state is worked out once, so that the test at each step (`__call__`)
+    is a few exponentials.
+    """
+
+    problem: Scaled
+    budget: Float[Array, ""]
+    floor: Float[Array, ""]
+    log_scale: Float[Array, ""]  # log Λ^(1/γ): u_c(ξ) = exp(r·log ξ - log_scale)
+    r: Float[Array, ""]
+    k: Float[Array, ""]
+    c: Float[Array, ""]
+    log_phi: Float[Array, ""]
+    log_xi_k: Float[Array, ""]  # log ξ_k (k < 0)
+    at_k: Float[Array, "3"]  # ξ_k^(1-r), u_c(ξ_k), ξ_k^(1+α)
+
+    def __init__(self, problem: Scaled, budget, floor):
+        """**Arguments:** the `problem`, the time `budget` (in T) and the `floor` of resolved
+        rebound speeds (in v0)."""
+        alpha, beta, gamma = problem.alpha, problem.beta, problem.gamma
+        self.problem, self.budget, self.floor = problem, budget, floor
+        self.log_scale = jnp.log(jnp.where(problem.lam > 0, problem.lam, 1.0)) / gamma
+        self.r = (alpha - beta) / gamma
+        self.k = 2.0 * self.r - (1.0 + alpha)
+        # The invariant region, with the c that makes φ largest.
+        self.c = jnp.where(gamma < 2.0, (2.0 / (2.0 - jnp.minimum(gamma, 1.9))) ** (1.0 / gamma), 2.0)
+        self.log_phi = jnp.log((self.c**gamma - 1.0) / (self.r * self.c**2))
+        # k < 0: the region holds down to ξ_k, where K(ξ_k) = φ.
+        self.log_xi_k = (self.log_phi + 2.0 * self.log_scale) / jnp.where(self.k < 0, self.k, -1.0)
+        self.at_k = self._powers(jnp.minimum(self.log_xi_k, 10.0))  # (used where ξ > ξ_k)
+
+    def _powers(self, log_xi):
+        """ξ^(1-r), u_c(ξ) and ξ^(1+α) at log ξ."""
+        exponents = jnp.stack([1.0 - self.r, self.r, 1.0 + jnp.asarray(self.problem.alpha, log_xi.dtype)])
+        return jnp.exp(exponents * log_xi - jnp.stack([0.0, self.log_scale, 0.0]))
+
+    def __call__(self, t, w, z):
+        """Whether the collision at the state (t, w, z) is certainly captured."""
+        problem, r, alpha, c = self.problem, self.r, self.problem.alpha, self.c
+        v = jnp.maximum(-problem.rate(z)[0], 0.0)
+        xi = jnp.maximum(problem.overlap(w), 1e-300)
+        log_xi = jnp.log(xi)
+        powers = self._powers(log_xi)
+        creep = powers[1]  # u_c(ξ)
+        energy = 0.5 * v**2 + powers[2] / (1.0 + alpha)
+        low_energy = 2.0 * energy <= self.floor**2
+        slow = xi >= (self.budget - t) * jnp.maximum(v, creep)
+        inside = (v <= c * creep) & (self.k * log_xi - 2.0 * self.log_scale <= self.log_phi)
+        # k < 0: the time to reach ξ_k (0 below it), and the energy left there (ξ_k = ξ below it).
+        below = log_xi <= self.log_xi_k
+        at_k = jnp.where(below, powers, self.at_k)
+        linear = jnp.abs(1.0 - r) <= 1e-12
+        one_minus_r = jnp.where(linear, 1.0, 1.0 - r)
+        integral = jnp.where(linear, log_xi - self.log_xi_k, (powers[0] - at_k[0]) / one_minus_r)
+        tau = jnp.where(below, 0.0, jnp.exp(self.log_scale) / c * integral)
+        energy_k = 0.5 * (c * at_k[1]) ** 2 + at_k[2] / (1.0 + alpha)
+        escapes_late = (t + tau >= self.budget) | (2.0 * jnp.minimum(energy_k, energy) <= self.floor**2)
+        region = inside & jnp.where(self.k >= 0, True, escapes_late)
+        return (problem.lam > 0) & (z <= 0) & (low_energy | slow | region)

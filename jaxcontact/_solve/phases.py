@@ -68,7 +68,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Bool, Float, Int
 import optimistix as optx
 
-from .capture import certainly_captured
+from .capture import CaptureBound
 from .options import SolverOptions
 from .outcome import Outcome
 from .problem import Scaled, ScaledCollision
@@ -117,20 +117,20 @@ def _conditions(problem, phase):
     return one, two
 
 
-def _certain_capture(problem: Scaled, phase, y, options, dtype):
-    """Whether the collision is certainly captured at the state y, in phases 2 and 3 (on the way
-    out; `certainly_captured`, with the time budget `max_scaled_time` and the floor of resolved
-    rebound speeds, 100·atol). Never differentiated."""
+def _capture_bound(problem: Scaled, options, dtype) -> CaptureBound:
+    """The test of a certain capture on the way out, with the time budget `max_scaled_time` and
+    the floor of resolved rebound speeds, 100·atol."""
     _, atol, _ = options.tolerances(dtype)
-    budget = jnp.asarray(options.max_scaled_time, dtype)
-    return jax.lax.cond(
-        phase >= 2,
-        lambda: certainly_captured(problem, y[0], y[1], y[2], budget, 100 * atol),
-        lambda: jnp.array(False),
-    )
+    return CaptureBound(problem, jnp.asarray(options.max_scaled_time, dtype), 100 * atol)
 
 
-def _captured(problem: Scaled, phase, options, dtype):
+def _certain_capture(bound: CaptureBound, phase, y):
+    """Whether the collision is certainly captured at the state y, in phases 2 and 3 (on the way
+    out). Never differentiated."""
+    return jax.lax.cond(phase >= 2, lambda: bound(y[0], y[1], y[2]), lambda: jnp.array(False))
+
+
+def _captured(bound: CaptureBound, phase, dtype):
     """`_certain_capture` as the phases' third event condition, checked at every step (an
     over-damped rebound creeps in phase 2 or 3: below the creep speed, the force never turns
     attractive): a boolean where the solve's dtype is the default float dtype, else -1 (captured)
@@ -139,7 +139,7 @@ def _captured(problem: Scaled, phase, options, dtype):
     default = jnp.result_type(float)
 
     def three(s, y):
-        certain = _certain_capture(problem, phase, y, options, dtype)
+        certain = _certain_capture(bound, phase, y)
         return certain if dtype == default else jnp.where(certain, -1.0, 1.0).astype(default)
 
     return three
@@ -235,12 +235,13 @@ class _PhaseEnd(eqx.Module):
     failed: Bool[Array, ""]
 
 
-def _integrate(sens: _Sensitivities, phase, s, y, S, go, options, dtype) -> _PhaseEnd:
-    """Run `phase` from (s, y, S) to its event or to the time budget (nothing when `go` is False):
-    one `diffeqsolve`, with the sensitivities when `sens` has parameters."""
+def _integrate(sens: _Sensitivities, bound, phase, s, y, S, go, options, dtype) -> _PhaseEnd:
+    """Run `phase` from (s, y, S) to its event, to a certain capture (`bound`) or to the time
+    budget (nothing when `go` is False): one `diffeqsolve`, with the sensitivities when `sens`
+    has parameters."""
     problem, k = sens.problem, len(sens.names)
     rtol, atol, root_tol = options.tolerances(dtype)
-    conditions = _conditions(problem, phase) + (_captured(problem, phase, options, dtype),)
+    conditions = _conditions(problem, phase) + (_captured(bound, phase, dtype),)
     if k:
         field, y0 = sens.vector_field, (y, S)
         wrap = lambda g: lambda t, y, args, **kw: g(t, y[0])  # noqa: E731
@@ -287,13 +288,14 @@ def _run(problem: Scaled, options, dtype, names: tuple):
     k = len(names)
     p = jnp.stack([jnp.asarray(getattr(problem, n), dtype) for n in names]) if k else jnp.zeros(0, dtype)
     sens = _Sensitivities(problem, names, p)
+    bound = _capture_bound(problem, options, dtype)
 
     def phase_solve(phase, carry):
         s, y, S, go, points, jacs, fired, steps, at_max, attracted, exhausted = carry
         # A phase on the way out that starts certainly captured does not run (its condition, held
         # at its start, could not cross).
-        go = go & ~_certain_capture(problem, phase, y, options, dtype)
-        end = _integrate(sens, phase, s, y, S, go, options, dtype)
+        go = go & ~_certain_capture(bound, phase, y)
+        end = _integrate(sens, bound, phase, s, y, S, go, options, dtype)
         mask = end.mask
         hit = jnp.any(mask)
         # (The force peak and maximum overlap can fall in one step, where the peak, listed first,

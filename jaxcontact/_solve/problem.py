@@ -69,35 +69,47 @@ class Scaled(eqx.Module):
     beta: ArrayLike
     gamma: ArrayLike
     lam: Array
+    p: ArrayLike
+
+    def __init__(self, alpha, beta, gamma, lam, p=None):
+        """**Arguments:** the exponents `alpha`, `beta`, `gamma` and the group `lam` (Λ), and the
+        rate variable's power `p` (default: `rate_power(gamma)`, worked out once here)."""
+        self.alpha, self.beta, self.gamma, self.lam = alpha, beta, gamma, lam
+        self.p = rate_power(gamma) if p is None else p
 
     @property
     def q(self) -> int:
         return ends_power(self.alpha, self.beta)
 
-    @property
-    def p(self):
-        return rate_power(self.gamma)
+    def _rate_terms(self, z):
+        """(u, du/dz, sign(u)|u|^γ) at the rate variable z: u = sign(z)·|z|^p, and the damping's
+        sign(z)|z|^(p·γ). Where p is traced, from one log|z| (clamped at the smallest normal
+        number, where its derivative is 0, as those of |z|^(p-1) and |z|^(p·γ) are at z = 0 for
+        p·γ ≥ 2, which a traced p always gives)."""
+        p = self.p
+        if isinstance(p, float):
+            if p == 1.0:
+                u, slope = z, jnp.ones_like(z)
+            else:
+                even = (z * z) ** int((p - 1.0) / 2.0)  # |z|^(p-1), p odd
+                u, slope = z * even, p * even
+            return u, slope, signed_power(z, p * self.gamma)
+        log_abs = 0.5 * jnp.log(jnp.maximum(z * z, jnp.finfo(z.dtype).tiny))
+        even = jnp.exp((p - 1.0) * log_abs)
+        return z * even, p * even, jnp.sign(z) * jnp.exp(p * self.gamma * log_abs)
 
     def rate(self, z):
         """(u, du/dz) at the rate variable z: u = sign(z)·|z|^p."""
-        p = self.p
-        if isinstance(p, float) and p == 1.0:
-            return z, jnp.ones_like(z)
-        if isinstance(p, float):
-            even = (z * z) ** int((p - 1.0) / 2.0)  # |z|^(p-1), p odd
-        else:
-            # One exp and one log: fewer operations per step than the powers of z² by the bits of
-            # (p - 1)/2. (Clamped at the smallest normal number, where its derivative is 0, as
-            # that of |z|^(p-1) is at z = 0 for p ≥ 3.)
-            square = jnp.maximum(z * z, jnp.finfo(z.dtype).tiny)
-            even = jnp.where(p == 1.0, 1.0, jnp.exp((p - 1.0) / 2.0 * jnp.log(square)))
-        return z * even, p * even
+        u, slope, _ = self._rate_terms(z)
+        return u, slope
+
+    def _force(self, w, damping):
+        q = self.q
+        return _polynomial(w, q * self.alpha) + self.lam * _polynomial(w, q * self.beta) * damping
 
     def force(self, w, z):
         """The dimensionless force f = -ξ'' (positive = repulsive) at w = ξ^(1/q) and z."""
-        q = self.q
-        elastic = _polynomial(w, q * self.alpha)
-        return elastic + self.lam * _polynomial(w, q * self.beta) * signed_power(z, self.p * self.gamma)
+        return self._force(w, self._rate_terms(z)[2])
 
     def force_at_overlap(self, xi, u):
         """The same force at the overlap ξ (clamped at 0) and the rate u."""
@@ -112,8 +124,8 @@ class Scaled(eqx.Module):
         """(dt, dw, dz) along the motion, unnormalised: the rates in t times a·du/dz, with
         a = dξ/dw = q·w^(q-1)."""
         a = self.q * w ** (self.q - 1)
-        u, slope = self.rate(z)
-        return a * slope, u * slope, -a * self.force(w, z)
+        u, slope, damping = self._rate_terms(z)
+        return a * slope, u * slope, -a * self._force(w, damping)
 
     def field(self, s, y):
         """d(t, w, z)/ds, with s the arc length in the plane (t, w) where z is u (p = 1), and in
