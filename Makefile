@@ -19,7 +19,10 @@ $(STAMP_TEST): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $@ $(STAMP_RUN)
 
+# The warm-up compiles the common calls once into jaxcontact's cache (minutes the first time, seconds
+# after), so that later processes answer at once.
 demo: $(STAMP_RUN)
+	$(BIN)/jaxcontact warmup
 	$(BIN)/jaxcontact demo --out out
 	$(BIN)/jaxcontact reproduce --out out
 
@@ -38,7 +41,7 @@ test: $(STAMP_TEST) lint docs
 # reproduction, the slow calibration batches and the tests that start subprocesses.
 FAST := tests/test_layers.py tests/test_api.py tests/test_closed_forms.py tests/test_master.py \
 	tests/test_root.py tests/test_files.py tests/test_restitution_data.py tests/test_derivatives.py \
-	tests/test_convergence.py tests/test_calibration_io.py
+	tests/test_convergence.py tests/test_calibration_io.py tests/test_cache.py
 
 test-fast: $(STAMP_TEST)
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not slow and not subprocess" $(FAST)
@@ -51,6 +54,7 @@ bench: $(STAMP_TEST)
 	$(BIN)/python benchmarks/derivative_accuracy.py
 	$(BIN)/python benchmarks/master_timing.py
 	$(BIN)/python benchmarks/compile_timing.py
+	$(BIN)/python benchmarks/startup_timing.py
 
 # The LAMMPS plugin (pair style jc/powerlaw, fix jc/wall/powerlaw), built against the installed
 # LAMMPS wheel into ~/.cache/jaxcontact/lammps-plugin/ (the tests build it on first use too).

@@ -115,6 +115,7 @@ nav:
   - The command line: cli.md
   - Using calibrated models in LAMMPS: lammps.md
   - Reliability: reliability.md
+  - Startup and the compiled cache: startup.md
   - Benchmarks:
       - Summary: benchmarks.md
       - The full log: benchmarks-log.md

@@ -7,6 +7,7 @@ import jax.numpy as jnp
 from jax.sharding import Mesh
 import jax.tree_util as jtu
 from jaxtyping import ArrayLike
+import numpy as np
 
 from ._master.evaluate import collide_master
 from ._physics.contact import Contact
@@ -15,8 +16,9 @@ from ._solve.batching import check_batching, chunked, layout, split
 from ._solve.options import SolverOptions
 from ._solve.results import Collision, Trajectory
 from ._solve.single import collide_one, trajectory_one
-from ._util.arrays import cast, pad
-from ._util.validation import check_positive
+from ._util.arrays import as_array, cast, pad
+from ._util.compiled import compiled
+from ._util.validation import check_positive, is_concrete
 
 
 def prepare(model, contact, v0, solver_options: dict | None):
@@ -29,14 +31,13 @@ def prepare(model, contact, v0, solver_options: dict | None):
     if not isinstance(contact, Contact):
         raise TypeError(f"`contact` must be a jaxcontact.Contact, got {type(contact).__name__}")
     check_positive("v0", v0)
-    v0 = jnp.asarray(v0)
+    v0 = as_array(v0)
     dtype = v0.dtype if jnp.issubdtype(v0.dtype, jnp.floating) else jnp.result_type(float)
     model, contact = cast((model, contact), dtype)
-    return model, contact, v0.astype(dtype), None if options is None else options.traced(dtype)
+    return model, contact, as_array(v0, dtype), None if options is None else options.traced(dtype)
 
 
-@eqx.filter_jit
-def _collide_flat(model, contact, v0, options, shape, mesh):
+def _collide_all(model, contact, v0, options, shape, mesh):
     """All collisions of a flat `v0`, laid out as (devices, chunks, width) (`v0` is padded to that
     size): each device runs its chunks (`chunked`), with no communication until the end."""
     devices = 1 if mesh is None else mesh.size
@@ -47,6 +48,9 @@ def _collide_flat(model, contact, v0, options, shape, mesh):
 
     out = local(model, contact, v0) if mesh is None else split(local, model, contact, v0, mesh)
     return jtu.tree_map(lambda x: x.reshape(-1), out)
+
+
+_collide_flat = eqx.filter_jit(_collide_all)
 
 
 def collide(
@@ -101,10 +105,13 @@ def collide(
     A [`Collision`][] whose every field has the shape of `v0` (SI units: s, m, N, N s).
 
     Computations run in `v0`'s floating dtype (JAX's default float dtype for Python numbers or
-    integers). A collision that does not separate within the budget (`max_steps`, or
-    `max_scaled_time` contact-time scales: an over-damped one, say) is flagged by
-    `separated = False`, has restitution 0, and its times and impulses are those at the end of the
-    budget.
+    integers). `outcome` says how each collision ended ([`Outcome`][]): an over-damped one that
+    cannot return to δ = 0 within `max_scaled_time` contact-time scales is CAPTURED, with
+    restitution 0; a solve that runs out of `max_steps` is EXHAUSTED, with every float field NaN.
+
+    Called eagerly (concrete inputs, no `mesh`), the compiled solve is kept between processes in
+    jaxcontact's cache (docs/startup.md); under your own `jit`, `vmap`
+    or `grad` nothing of that applies.
 
     **Invalid input.** Concrete values are checked eagerly: a non-positive or non-finite `v0`, or
     an invalid model or contact field, raises `ValueError` (naming the argument and the value)
@@ -127,8 +134,16 @@ def collide(
     model, contact, v0, options = prepare(model, contact, v0, solver_options)
     devices = 1 if mesh is None else mesh.size
     shape = layout(v0.size, chunk_size, devices)
-    flat = pad(v0.reshape(-1), devices * shape[0] * shape[1])
-    out = _collide_flat(model, contact, flat, options, shape, mesh)
+    size = devices * shape[0] * shape[1]
+    if mesh is None and is_concrete((model, contact, v0, options)):
+        # Padded and cut in numpy, so that nothing but the solve is compiled (and kept between
+        # processes, see `compiled`).
+        flat = as_array(pad(np.asarray(v0).reshape(-1), size))
+        out = compiled("collide", _collide_all, (model, contact, flat, options, shape, mesh))
+        if size == v0.size and v0.ndim == 1:
+            return out
+        return jtu.tree_map(lambda x: as_array(np.asarray(x)[: v0.size].reshape(v0.shape)), out)
+    out = _collide_flat(model, contact, pad(v0.reshape(-1), size), options, shape, mesh)
     return jtu.tree_map(lambda x: x[: v0.size].reshape(v0.shape), out)
 
 

@@ -20,6 +20,11 @@ jax.config.update(
     float(os.environ["JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS"]),
 )
 
+# jaxcontact's own cache of compiled executables is off for the tests' processes (it writes nothing
+# while JAX's persistent cache above is on anyway); tests/test_cache.py turns it on in directories
+# of its own.
+os.environ["JAXCONTACT_CACHE_DIR"] = ""
+
 
 @pytest.fixture(scope="session")
 def materials():

@@ -7,12 +7,19 @@ They use matplotlib's object-oriented API (`matplotlib.figure.Figure`, no `pyplo
 import pathlib
 import textwrap
 
-from matplotlib.figure import Figure
 import numpy as np
 
 from .._util.files import write_atomic
 
 METALS = ("SS", "LCS", "BR", "CS", "Ti", "Al")
+
+
+def _figure(**kwargs):
+    """A new `matplotlib.figure.Figure` (matplotlib is imported here, on first use, so that
+    `import jaxcontact` does not load it)."""
+    from matplotlib.figure import Figure
+
+    return Figure(**kwargs)
 
 
 def restitution_curves(
@@ -34,7 +41,7 @@ def restitution_curves(
     path = pathlib.Path(path)
     metals = {k: v for k, v in curves.items() if k in METALS}
     others = {k: v for k, v in curves.items() if k not in METALS}
-    fig = Figure(figsize=(11, 4.5))
+    fig = _figure(figsize=(11, 4.5))
     axes = fig.subplots(1, 2, sharey=False)
     for ax, group, label in [
         (axes[0], metals, "metallic spheres"),
@@ -87,7 +94,7 @@ def calibration_plot(calibration, path, *, title: str, note: str = "") -> pathli
     span = v0.max() - v0.min()
     grid = np.linspace(max(v0.min() - 0.1 * span, 0.05 * v0.min()), v0.max() + 0.1 * span, 120)
     curve = np.asarray(calibration.predict(grid))
-    fig = Figure(figsize=(7, 6))
+    fig = _figure(figsize=(7, 6))
     top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw=dict(height_ratios=(3, 1.2)))
     top.errorbar(v0, e, yerr=errors, fmt="o", ms=4, capsize=2, color="k", label="data")
     label = ", ".join(f"{k} = {v:.4g} ± {s:.2g}" for k, (v, s) in calibration.parameters().items())
@@ -132,7 +139,7 @@ def panels(path, specs: list[dict], *, title: str, note: str = "", ncols: int | 
     ncols = ncols or len(specs)
     nrows = -(-len(specs) // ncols)
     width = max(4.8 * ncols, 7.5)
-    fig = Figure(figsize=(width, 3.9 * nrows + 0.6))
+    fig = _figure(figsize=(width, 3.9 * nrows + 0.6))
     axes = fig.subplots(nrows, ncols, squeeze=False)
     for ax in axes.flat[len(specs) :]:
         ax.set_visible(False)
@@ -197,7 +204,7 @@ def identifiability_map(
     """
     path = pathlib.Path(path)
     ncols = 3 if ellipses else 2
-    fig = Figure(figsize=(5.2 * ncols, 4.4))
+    fig = _figure(figsize=(5.2 * ncols, 4.4))
     axes = fig.subplots(1, ncols)
     for ax, z, label in [
         (axes[0], np.log10(standard_error_n), "log10 standard error of n"),

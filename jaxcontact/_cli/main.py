@@ -3,11 +3,11 @@
 import argparse
 import sys
 
-from . import curve, demo, fit, generate, identifiability, lammps, reproduce, tables
+from . import cache, curve, demo, fit, generate, identifiability, lammps, reproduce, tables, warmup
 from .common import enable_x64, Parser
 
 # In the order `jaxcontact --help` lists them.
-COMMANDS = (demo, fit, curve, reproduce, generate, tables, identifiability, lammps)
+COMMANDS = (demo, fit, curve, reproduce, generate, tables, identifiability, lammps, warmup, cache)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -23,6 +23,8 @@ def build_parser() -> argparse.ArgumentParser:
         "  jaxcontact fit data/example_LCS_on_SS_generated_from_table3.csv --sphere LCS --plot fit.png\n"
         "  jaxcontact generate --sphere LCS --v 0.8:2.6:12 --sigma 0.005 --out generated.csv\n"
         "  jaxcontact lammps --sphere LCS --wall SS --out in.contact   LAMMPS commands of the Table 3 model\n"
+        "  jaxcontact warmup                          compile the common calls once, for later processes\n"
+        "  jaxcontact cache info                      where compiled executables are kept, and their size\n"
         "Run 'jaxcontact COMMAND --help' for each command's options. Table 1 spheres: SS LCS BR CS Ti Al GB "
         "NY AC DE CE.",
         formatter_class=argparse.RawDescriptionHelpFormatter,

@@ -18,6 +18,7 @@ dashpot has its own).
 from collections.abc import Callable, Sequence
 import dataclasses
 import math
+from typing import TYPE_CHECKING
 
 import jax
 import jax.numpy as jnp
@@ -25,7 +26,6 @@ from jax.sharding import Mesh
 import jax.tree_util as jtu
 from jaxtyping import ArrayLike
 import numpy as np
-import optax
 
 from .._collide import collide
 from .._master.tables import MasterTable, table_for
@@ -34,24 +34,14 @@ from .._physics.models import AbstractForceModel
 from .._scaling import scale
 from .._solve.batching import check_batching
 from .._solve.options import SolverOptions
-from .._util.arrays import cast, pad
-from .._util.validation import check_restitution_data
+from .._util.arrays import as_array, cast, pad
+from .._util.compiled import compiled
+from .._util.validation import check_restitution_data, is_concrete
 from .calibration import Calibration
-from .fitting import Config, Data, decode, Family, fit_batch, free_parameters
+from .fitting import Config, Data, decode, Family, fit_all, fit_batch, free_parameters
 
-_DEFAULT_OPTIMIZER = None
-
-
-def _default_optimizer():
-    # L-BFGS with optax's zoom (strong Wolfe) line search: no learning rate to tune, superlinear
-    # convergence on these smooth few-parameter problems, and the curvature condition keeps the
-    # quasi-Newton pairs positive where the loss is not convex (an Armijo backtracking search
-    # stalled there). One instance, so that repeated calls reuse the compilation: optax
-    # transformations are closures, compared by identity.
-    global _DEFAULT_OPTIMIZER
-    if _DEFAULT_OPTIMIZER is None:
-        _DEFAULT_OPTIMIZER = optax.lbfgs()
-    return _DEFAULT_OPTIMIZER
+if TYPE_CHECKING:
+    import optax
 
 
 def calibrate_batch(
@@ -62,7 +52,7 @@ def calibrate_batch(
     *,
     sigma: Sequence[ArrayLike] | None = None,
     method: str = "optax",
-    optimizer: optax.GradientTransformation | None = None,
+    optimizer: "optax.GradientTransformation | None" = None,
     steps: int | None = None,
     tol: float = 1e-8,
     gradients: str = "forward",
@@ -103,7 +93,12 @@ def calibrate_batch(
     theta0 = jnp.stack([t for t, _ in encoded])
     family = jtu.tree_map(stack, *[f for _, f in encoded])
     contact = jtu.tree_map(stack, *contacts)
-    out = fit_batch(theta0, family, contact, batch, config, mesh)
+    args = (theta0, family, contact, batch, config, mesh)
+    out = compiled("fit", fit_all, args) if mesh is None and is_concrete(args) else fit_batch(*args)
+    # Back to the longest dataset's length (the bucket's padding is masked: it changes nothing).
+    length = max(v.size for v, _, _ in checked)
+    batch, padded_sigma = jtu.tree_map(lambda x: x[:, :length], (batch, padded_sigma))
+    out = dataclasses.replace(out, residuals=out.residuals[:, :length], fitted=out.fitted[:, :length])
     fitted = [decode(m, t) for m, t in zip(models, out.theta, strict=True)]
     fitted_model = jtu.tree_map(stack, *fitted)
     if method == "master":
@@ -180,7 +175,7 @@ def _config(method, optimizer, steps, tol, gradients, progress, dtype, weighted,
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError(f"`tol` must be finite and > 0, got {tol!r}")
     if method == "optax" and optimizer is None:
-        optimizer = _default_optimizer()
+        optimizer = "lbfgs"  # optax.lbfgs(), made inside the fit (see `Config`)
     dtype = jnp.result_type(float) if dtype is None else dtype
     options = {k: v for k, v in solver_options.items() if k != "adjoint"}
     return Config(
@@ -188,11 +183,11 @@ def _config(method, optimizer, steps, tol, gradients, progress, dtype, weighted,
         gradients=gradients,
         optimizer=optimizer,
         buffer=max(steps, 256),
-        weighted=weighted,
+        weighted=as_array(bool(weighted)),
         progress=progress,
         options=SolverOptions(**options).traced(dtype),
-        steps=jnp.asarray(steps),
-        tol=jnp.asarray(tol, dtype),
+        steps=as_array(steps),
+        tol=as_array(tol, dtype),
     )
 
 
@@ -227,9 +222,19 @@ def _datasets(models, contacts, v0, restitution, sigma):
     return models, contacts, checked
 
 
+def _bucket(n: int) -> int:
+    """The padded length of a dataset of `n` points: 16·4^k, so that one compilation (kept between
+    processes) serves every dataset up to its size."""
+    length = 16
+    while length < n:
+        length *= 4
+    return length
+
+
 def _pad_datasets(checked, dtype):
-    """The datasets padded to one length and stacked (`Data`, masked), and σ padded with NaN."""
-    length = max(v.size for v, _, _ in checked)
+    """The datasets padded to one length, that of the longest one's bucket (`_bucket`), and
+    stacked (`Data`, masked), and σ padded with NaN."""
+    length = _bucket(max(v.size for v, _, _ in checked))
     data, padded_sigma = [], []
     for v, e, s in checked:
         padded_sigma.append(pad(np.full(v.size, np.nan) if s is None else s, length, np.nan))
@@ -253,7 +258,7 @@ def calibrate(
     *,
     sigma: ArrayLike | None = None,
     method: str = "optax",
-    optimizer: optax.GradientTransformation | None = None,
+    optimizer: "optax.GradientTransformation | None" = None,
     steps: int | None = None,
     tol: float = 1e-8,
     gradients: str = "forward",

@@ -12,7 +12,6 @@ import jax.numpy as jnp
 from jax.sharding import NamedSharding, PartitionSpec
 import jax.tree_util as jtu
 from jaxtyping import Array
-import optax
 import optimistix as optx
 
 from .._master.evaluate import restitution_on_table
@@ -135,13 +134,15 @@ class Data(eqx.Module):
 class Config(eqx.Module):
     """How to fit: the optimiser (`method`, `optimizer`, `steps`, `tol`), how to differentiate
     (`gradients`), the solver options, the progress callback, and, for `method="master"`, the
-    master table the restitution is read from (`table`, its arrays traced, not compiled in)."""
+    master table the restitution is read from (`table`, its arrays traced, not compiled in).
+    `optimizer` is an optax `GradientTransformation`, or `"lbfgs"` for optax's L-BFGS made inside
+    the trace (a name, so that the compiled fit is the same in every process)."""
 
     method: str = eqx.field(static=True)
     gradients: str = eqx.field(static=True)
     optimizer: Any = eqx.field(static=True)
     buffer: int = eqx.field(static=True)  # the length of the loss history, ≥ steps
-    weighted: bool = eqx.field(static=True)
+    weighted: Array  # σ given: the loss is a χ² (traced, so that one compilation serves both)
     progress: Callable | None = eqx.field(static=True)
     options: SolverOptions
     steps: Array
@@ -217,7 +218,7 @@ def statistics(r, jacobian, data, config):
     inverse = jnp.linalg.inv(jnp.where(identifiable, hessian, jnp.eye(p, dtype=r.dtype)))
     dof = jnp.sum(data.mask) - p
     loss = jnp.sum(r**2)
-    variance = 1.0 if config.weighted else jnp.where(dof > 0, loss / jnp.maximum(dof, 1), jnp.inf)
+    variance = jnp.where(config.weighted, 1.0, jnp.where(dof > 0, loss / jnp.maximum(dof, 1), jnp.inf))
     covariance = jnp.where(identifiable, variance * inverse, jnp.inf)
     # The least-norm solution of J·δ = r (the Gauss-Newton step, negated); defined for singular J.
     step = jnp.linalg.lstsq(jacobian, r)[0]
@@ -248,7 +249,7 @@ def _fit_optax(theta0, family, contact, data, config):
     # A line search the optimiser runs calls `objective` (and may differentiate it) on its own.
     residuals = _residual_fn(family, contact, data, config)
     objective = lambda theta: jnp.sum(residuals(theta)[0] ** 2)  # noqa: E731
-    optimizer = config.optimizer
+    optimizer = _lbfgs() if config.optimizer == "lbfgs" else config.optimizer
 
     def cond(carry):
         return ~carry[3]
@@ -265,7 +266,7 @@ def _fit_optax(theta0, family, contact, data, config):
         _report(config, k, value)
         stop = converged | bad | (k + 1 >= config.steps)
         updates, state = optimizer.update(grad, state, theta, value=value, grad=grad, value_fn=objective)
-        new = jnp.where(stop, theta, optax.apply_updates(theta, updates))
+        new = jnp.where(stop, theta, theta + updates)
         return new, state, k + 1, stop, converged & ~bad, history, (r, jacobian, e, separated)
 
     history = jnp.full((config.buffer,), jnp.nan, theta0.dtype)
@@ -344,8 +345,17 @@ def fit_one(theta0, family, contact, data, config):
     )
 
 
-@eqx.filter_jit
-def fit_batch(theta0, family, contact, data, config, mesh=None):
+def _lbfgs():
+    # L-BFGS with optax's zoom (strong Wolfe) line search: no learning rate to tune, superlinear
+    # convergence on these smooth few-parameter problems, and the curvature condition keeps the
+    # quasi-Newton pairs positive where the loss is not convex (an Armijo backtracking search
+    # stalled there). optax is imported here, on first use: `import jaxcontact` does not load it.
+    import optax
+
+    return optax.lbfgs()
+
+
+def fit_all(theta0, family, contact, data, config, mesh=None):
     """One fit per dataset (the leading axis), vmapped. With `mesh`, the datasets are padded to a
     multiple of its device count (with copies of the last one) and GSPMD splits them over it."""
     inputs = (theta0, family, contact, data)
@@ -359,3 +369,6 @@ def fit_batch(theta0, family, contact, data, config, mesh=None):
     out = jax.vmap(fit_one, in_axes=(0, 0, 0, 0, None))(*inputs, config)
     out = jax.lax.with_sharding_constraint(out, sharding)
     return jtu.tree_map(lambda x: x[:count], out)
+
+
+fit_batch = eqx.filter_jit(fit_all)

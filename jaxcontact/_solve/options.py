@@ -7,6 +7,7 @@ import diffrax
 import equinox as eqx
 import jax.numpy as jnp
 
+from .._util.arrays import as_array
 from .._util.validation import check_positive
 
 
@@ -60,8 +61,10 @@ class SolverOptions(eqx.Module):
         double = jnp.finfo(dtype).bits == 64
         rtol = self.rtol if self.rtol is not None else (1e-8 if double else 1e-5)
         atol = self.atol if self.atol is not None else (1e-10 if double else 1e-7)
-        root = jnp.maximum(jnp.minimum(rtol, atol) * 1e-2, 10 * jnp.finfo(dtype).eps)
-        return rtol, atol, root
+        eps = 10 * float(jnp.finfo(dtype).eps)
+        if isinstance(rtol, (int, float)) and isinstance(atol, (int, float)):
+            return rtol, atol, max(min(rtol, atol) * 1e-2, eps)  # (no computation to compile)
+        return rtol, atol, jnp.maximum(jnp.minimum(rtol, atol) * 1e-2, eps)
 
     def traced(self, dtype) -> "SolverOptions":
         """These options with the tolerances and the time budget as `dtype` arrays (defaults filled
@@ -69,8 +72,8 @@ class SolverOptions(eqx.Module):
         rtol, atol, _ = self.tolerances(dtype)
         return dataclasses.replace(
             self,
-            rtol=jnp.asarray(rtol, dtype),
-            atol=jnp.asarray(atol, dtype),
-            max_scaled_time=jnp.asarray(self.max_scaled_time, dtype),
+            rtol=as_array(rtol, dtype),
+            atol=as_array(atol, dtype),
+            max_scaled_time=as_array(self.max_scaled_time, dtype),
             adjoint=None,
         )

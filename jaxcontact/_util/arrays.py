@@ -26,6 +26,18 @@ def pad(x, size: int, fill=None):
     return xp.concatenate([x, tail])
 
 
+def as_array(x, dtype=None):
+    """`x` as a JAX array of `dtype` (default: its own, as JAX would canonicalise it). Concrete
+    values go through numpy, so that no XLA computation is compiled for the conversion (an eager
+    `jnp.asarray(x, dtype)` compiles one in every new process); traced ones through `jnp`."""
+    if isinstance(x, jax.core.Tracer):
+        return jnp.asarray(x, dtype)
+    if isinstance(x, jax.Array) and (dtype is None or x.dtype == dtype):
+        return x
+    x = np.asarray(x, dtype)
+    return jax.device_put(x.astype(jax.dtypes.canonicalize_dtype(x.dtype), copy=False))
+
+
 def cast(tree, dtype):
     """Every array-like leaf of `tree` as a `dtype` array."""
-    return jtu.tree_map(lambda x: jnp.asarray(x, dtype) if eqx.is_array_like(x) else x, tree)
+    return jtu.tree_map(lambda x: as_array(x, dtype) if eqx.is_array_like(x) else x, tree)

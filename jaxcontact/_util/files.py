@@ -4,9 +4,25 @@ import csv
 import importlib.resources
 import os
 import pathlib
+import sys
 import tempfile
 
 import numpy as np
+
+
+def user_cache_dir() -> pathlib.Path:
+    """The platform's user cache directory for jaxcontact: `$XDG_CACHE_HOME/jaxcontact` or
+    `~/.cache/jaxcontact` on Linux, `~/Library/Caches/jaxcontact` on macOS,
+    `%LOCALAPPDATA%\\jaxcontact\\Cache` on Windows (`$JAXCONTACT_CACHE_DIR` overrides it where
+    it is used)."""
+    home = pathlib.Path.home()
+    if sys.platform == "darwin":
+        return home / "Library" / "Caches" / "jaxcontact"
+    if sys.platform.startswith("win"):
+        base = os.environ.get("LOCALAPPDATA")
+        return (pathlib.Path(base) if base else home / "AppData" / "Local") / "jaxcontact" / "Cache"
+    base = os.environ.get("XDG_CACHE_HOME")
+    return (pathlib.Path(base).expanduser() if base else home / ".cache") / "jaxcontact"
 
 
 def write_atomic(path: pathlib.Path, write, binary: bool = False) -> None:

@@ -10,7 +10,7 @@ import shutil
 import subprocess
 import tempfile
 
-from .._util.files import write_atomic
+from .._util.files import user_cache_dir, write_atomic
 from ._install import installation
 
 SOURCES = ("jc_powerlaw.h", "pair_jc_powerlaw.h", "pair_jc_powerlaw.cpp", "fix_jc_wall_powerlaw.h",
@@ -33,11 +33,11 @@ def plugin_sources() -> pathlib.Path:
 
 
 def cache_root() -> pathlib.Path:
-    """`$JAXCONTACT_CACHE_DIR`, else `$XDG_CACHE_HOME/jaxcontact`, else `~/.cache/jaxcontact`."""
+    """`$JAXCONTACT_CACHE_DIR` (where not empty), else the user's cache directory
+    (`user_cache_dir`: `~/.cache/jaxcontact` on Linux)."""
     if os.environ.get("JAXCONTACT_CACHE_DIR"):
         return pathlib.Path(os.environ["JAXCONTACT_CACHE_DIR"]).expanduser()
-    base = os.environ.get("XDG_CACHE_HOME") or pathlib.Path.home() / ".cache"
-    return pathlib.Path(base).expanduser() / "jaxcontact"
+    return user_cache_dir()
 
 
 def compile_command(sources: pathlib.Path, output: pathlib.Path) -> list[str]:

@@ -1,0 +1,238 @@
+"""The on-disk cache of compiled executables (`jaxcontact/_util/compiled.py`): a hit, a miss, a
+version change, damaged entries, two writers at once, the switch that turns it off, the CLI, a
+fresh process's `collide`, and an import that loads neither matplotlib nor optax."""
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import textwrap
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from helpers import reference_collision
+import jaxcontact as jc
+from jaxcontact._cli.main import main
+from jaxcontact._util import compiled as cache
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+def _scaled(x, factor):
+    """The cached function of these tests: x·factor (an array and a static float)."""
+    return jnp.sin(x) * factor
+
+
+@pytest.fixture
+def directory(tmp_path, monkeypatch):
+    """A fresh, empty cache directory, nothing of this process's kept in memory, and JAX's own
+    persistent compilation cache (which the test run turns on, see conftest.py) off."""
+    monkeypatch.setenv("JAXCONTACT_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("JAX_COMPILATION_CACHE_DIR", raising=False)
+    monkeypatch.setattr(cache, "_MEMORY", {})
+    monkeypatch.setattr(cache, "_COUNTS", dict.fromkeys(cache._COUNTS, 0))
+    jax_cache = jax.config.jax_compilation_cache_dir
+    jax.config.update("jax_compilation_cache_dir", None)
+    yield tmp_path
+    jax.config.update("jax_compilation_cache_dir", jax_cache)
+
+
+def test_nothing_is_written_while_jax_persistent_cache_is_on(directory, tmp_path_factory):
+    jax.config.update("jax_compilation_cache_dir", str(tmp_path_factory.mktemp("jax-cache")))
+    x = np.linspace(0.0, 1.0, 5)
+    np.testing.assert_allclose(_call(x), 3.0 * np.sin(x), rtol=1e-15)
+    assert _counts() == (0, 1, 0, 0) and jc.cache_info().entries == 0
+
+
+def _call(x, factor=3.0):
+    return np.asarray(cache.compiled("test", _scaled, (jnp.asarray(x), factor)))
+
+
+def _forget(monkeypatch):
+    """What a new process starts with: nothing in memory."""
+    monkeypatch.setattr(cache, "_MEMORY", {})
+
+
+def _counts():
+    info = jc.cache_info()
+    return info.loaded, info.compiled, info.stored, info.refused
+
+
+def test_a_miss_is_compiled_and_stored_and_a_new_process_loads_it(directory, monkeypatch):
+    x = np.linspace(0.0, 1.0, 5)
+    np.testing.assert_allclose(_call(x), 3.0 * np.sin(x), rtol=1e-15)
+    assert _counts() == (0, 1, 1, 0)
+    info = jc.cache_info()
+    assert info.directory == directory and info.entries == 1 and info.size > 0
+    _call(x)  # in memory: nothing more
+    assert _counts() == (0, 1, 1, 0)
+    _forget(monkeypatch)
+    np.testing.assert_allclose(_call(x + 0.5), 3.0 * np.sin(x + 0.5), rtol=1e-15)
+    assert _counts() == (1, 1, 1, 0)
+
+
+def test_a_new_shape_a_new_static_value_or_a_new_version_is_a_new_entry(directory, monkeypatch):
+    x = np.linspace(0.0, 1.0, 5)
+    _call(x)
+    _call(np.linspace(0.0, 1.0, 6))
+    np.testing.assert_allclose(_call(x, factor=4.0), 4.0 * np.sin(x), rtol=1e-15)
+    assert jc.cache_info().entries == 3
+    machine = dict(cache._machine(), jax="0.0.0")
+    monkeypatch.setattr(cache, "_machine", lambda: machine)
+    _forget(monkeypatch)
+    _call(x)
+    assert jc.cache_info().entries == 4 and _counts() == (0, 4, 4, 0)
+
+
+def _damage(kind: str, path: pathlib.Path, other: pathlib.Path) -> None:
+    data = path.read_bytes()
+    if kind == "truncated":
+        path.write_bytes(data[: len(data) // 2])
+    elif kind == "flipped":
+        path.write_bytes(data[:-100] + bytes([data[-100] ^ 0xFF]) + data[-99:])
+    elif kind == "foreign":
+        path.write_bytes(other.read_bytes())
+    elif kind == "empty":
+        path.write_bytes(b"")
+    else:
+        path.write_bytes(os.urandom(len(data)))
+
+
+@pytest.mark.parametrize("kind", ["truncated", "flipped", "foreign", "empty", "garbage"])
+def test_a_damaged_entry_is_compiled_again_never_trusted(directory, monkeypatch, kind):
+    x = np.linspace(0.0, 1.0, 5)
+    _call(x)
+    (entry,) = directory.glob("*.jxc")
+    _call(x, factor=5.0)
+    (other,) = set(directory.glob("*.jxc")) - {entry}
+    _damage(kind, entry, other)
+    _forget(monkeypatch)
+    np.testing.assert_allclose(_call(x), 3.0 * np.sin(x), rtol=1e-15)
+    assert _counts() == (0, 3, 3, 1)
+    _forget(monkeypatch)  # the rewritten entry is whole again
+    np.testing.assert_allclose(_call(x), 3.0 * np.sin(x), rtol=1e-15)
+    assert _counts() == (1, 3, 3, 1)
+
+
+_WRITER = """
+import sys
+import jax
+import jax
+import jax.numpy as jnp
+from jaxcontact._util import compiled as cache
+x = jnp.linspace(0.0, 1.0, 64)
+key, _ = cache._key("race", x, None)
+path = cache._path(cache.cache_dir(), key)
+entry = cache._compile(jnp.sin, [x], jax.tree.structure((x,)), (None,))
+bad = 0
+for _ in range(int(sys.argv[1])):
+    cache._store(path, key, *entry)
+    loaded = cache._load(path, key)
+    bad += loaded is None or float(jnp.max(jnp.abs(loaded[0](x)[0] - jnp.sin(x)))) > 0.0
+print(bad)
+"""
+
+
+@pytest.mark.subprocess
+def test_two_processes_filling_the_cache_at_once_corrupt_nothing(directory):
+    env = dict(os.environ, JAXCONTACT_CACHE_DIR=str(directory))
+    writers = [
+        subprocess.Popen([sys.executable, "-c", _WRITER, "40"], env=env, stdout=subprocess.PIPE, text=True)
+        for _ in range(2)
+    ]
+    outputs = [w.communicate(timeout=300)[0] for w in writers]
+    assert [w.returncode for w in writers] == [0, 0]
+    assert [int(o.split()[-1]) for o in outputs] == [0, 0]  # every read saw a whole entry
+    assert len(list(directory.glob("*.jxc"))) == 1
+    assert not list(directory.glob(".*.tmp"))
+
+
+def test_an_empty_cache_dir_turns_the_cache_off(tmp_path, monkeypatch):
+    monkeypatch.setenv("JAXCONTACT_CACHE_DIR", "")
+    monkeypatch.setattr(cache, "_MEMORY", {})
+    monkeypatch.setattr(cache, "_COUNTS", dict.fromkeys(cache._COUNTS, 0))
+    monkeypatch.chdir(tmp_path)
+    x = np.linspace(0.0, 1.0, 5)
+    np.testing.assert_allclose(_call(x), 3.0 * np.sin(x), rtol=1e-15)
+    info = jc.cache_info()
+    assert info.directory is None and (info.compiled, info.stored) == (1, 0)
+    assert not list(tmp_path.rglob("*.jxc"))
+
+
+def test_the_cli_shows_and_clears_the_cache(directory, capsys):
+    _call(np.linspace(0.0, 1.0, 5))
+    assert main(["cache", "info"]) == 0
+    out = capsys.readouterr().out
+    assert str(directory) in out and "entries: 1" in out
+    assert main(["cache", "clear"]) == 0
+    assert "cleared 1 entries" in capsys.readouterr().out
+    assert jc.cache_info().entries == 0
+
+
+_COLLIDE = """
+import json, sys
+import jax
+jax.config.update("jax_enable_x64", True)
+import jaxcontact as jc
+mats = jc.materials()
+contact = jc.Contact.sphere_wall(mats["SS"], mats["SS"])
+model = jc.particle_wall_parameters()["SS"].model()
+out = jc.collide(model, contact, [0.3, 1.2, 2.5])
+info = jc.cache_info()
+print(json.dumps([out.restitution.tolist(), info.loaded, info.compiled]))
+"""
+
+
+@pytest.mark.subprocess
+def test_a_fresh_process_loads_collide_and_gets_the_same_answer(directory, materials):
+    env = dict(os.environ, JAXCONTACT_CACHE_DIR=str(directory))
+
+    def run():
+        done = subprocess.run([sys.executable, "-c", _COLLIDE], env=env, capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+        return json.loads(done.stdout.splitlines()[-1])
+
+    cold, warm = run(), run()
+    assert cold[1:] == [0, 1] and warm[1:] == [1, 0]
+    np.testing.assert_allclose(warm[0], cold[0], rtol=1e-12)
+    # And the loaded executable's answer is the collision's: against an independent reference.
+    contact = jc.Contact.sphere_wall(materials["SS"], materials["SS"])
+    model = jc.particle_wall_parameters()["SS"].model()
+    ref = reference_collision(
+        float(contact.mass), float(model.stiffness(contact)), float(model.damping_coefficient(contact)),
+        1.5, 1.0, float(model.n), 1.2, rtol=1e-11,
+    )  # fmt: skip
+    assert abs(warm[0][1] - ref.restitution) < 1e-7
+
+
+@pytest.mark.subprocess
+def test_import_loads_neither_matplotlib_nor_optax():
+    code = textwrap.dedent(
+        """
+        import json, sys
+        import jaxcontact
+        print(json.dumps([m for m in ("matplotlib", "optax") if m in sys.modules]))
+        """
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout.splitlines()[-1]) == []
+
+
+def test_warmup_covers_each_model_class_and_fit_method_and_fills_the_cache(directory, capsys):
+    from jaxcontact._cli import warmup
+
+    cases = warmup._cases()
+    labels = [label for label, _ in cases]
+    for cls in (*warmup.MODELS, jc.LinearSpringDashpot, jc.Hertz):
+        assert f"collide, {cls.__name__}" in labels
+    for method in ("lm", "optax", "master"):
+        assert any(label.startswith(f"calibrate {method}, NonNewtonianDashpot") for label in labels)
+    label, first = cases[0]
+    restitution = np.asarray(first())
+    assert np.all((restitution > 0) & (restitution < 1))  # the example's LCS sphere rebounds
+    assert jc.cache_info().stored == 1 and jc.cache_info().entries == 1
