@@ -1,5 +1,5 @@
 """What the commands share: the parser class, argument types and groups, the contact and the
-non-Newtonian parameters from the arguments, the progress printer, and float64."""
+non-Newtonian parameters from the arguments, the loss-history printer, and float64."""
 
 import argparse
 import sys
@@ -203,9 +203,14 @@ def model(args):
     return cls(args.damping), f"{cls.__name__}(damping={args.damping:g}) given on the command line"
 
 
-def progress(k, loss) -> None:
-    """The fits' progress callback: one line on stderr per iteration."""
-    print(f"  iteration {int(np.max(k)) + 1:3d}: loss {float(np.max(loss)):.6g}", file=sys.stderr, flush=True)
+def print_history(history) -> None:
+    """A fit's loss at each iteration (`Calibration.loss_history`, NaN past the last), one line each
+    on stderr. (Printed after the fit, not by a callback inside it: a compiled fit with a Python
+    callback could not be kept in jaxcontact's cache.)"""
+    for k, loss in enumerate(np.asarray(history).reshape(-1)):
+        if np.isnan(loss):
+            break
+        print(f"  iteration {k + 1:3d}: loss {float(loss):.6g}", file=sys.stderr)
 
 
 def to_numpy(tree):

@@ -9,7 +9,7 @@ from .._inference.calibrate import calibrate, starting_model
 from .._physics.models import NonNewtonianDashpot
 from .._util.files import write_atomic
 from .._util.restitution_data import load_restitution
-from .common import add_contact_arguments, contact, integer, MODELS, positive, progress, to_numpy
+from .common import add_contact_arguments, contact, integer, MODELS, positive, print_history, to_numpy
 
 
 def add_parser(subparsers) -> None:
@@ -66,7 +66,11 @@ def run(args) -> int:
     for line in data.comments:
         print(f"  data: {line}")
     print(f"  start: {start}", file=sys.stderr)
-    print(f"  method {args.method}; the first fit in a process compiles (tens of seconds)", file=sys.stderr)
+    print(
+        f"  method {args.method}; the first fit compiles (tens of seconds) unless jaxcontact's cache "
+        "holds it ('jaxcontact warmup' fills it)",
+        file=sys.stderr,
+    )
     t = time.perf_counter()
     cal = calibrate(
         start,
@@ -77,9 +81,9 @@ def run(args) -> int:
         method=args.method,
         steps=args.steps,
         tol=args.tol,
-        progress=progress,
     )
     cal = to_numpy(cal)
+    print_history(cal.loss_history)
     print(f"  done in {time.perf_counter() - t:.1f} s", file=sys.stderr)
     print(cal.summary())
     if args.json:
