@@ -110,8 +110,8 @@ def collide(
     restitution 0; a solve that runs out of `max_steps` is EXHAUSTED, with every float field NaN.
 
     Called eagerly (concrete inputs, no `mesh`), the compiled solve is kept between processes in
-    jaxcontact's cache (docs/startup.md); under your own `jit`, `vmap`
-    or `grad` nothing of that applies.
+    jaxcontact's cache (docs/startup.md); under your own `jit`, `vmap` or `grad` nothing of that
+    applies.
 
     **Invalid input.** Concrete values are checked eagerly: a non-positive or non-finite `v0`, or
     an invalid model or contact field, raises `ValueError` (naming the argument and the value)

@@ -46,7 +46,6 @@ import os
 import pathlib
 import pickle
 import re
-import tempfile
 import threading
 
 import equinox as eqx
@@ -54,7 +53,7 @@ import jax
 from jax.experimental import serialize_executable
 import numpy as np
 
-from .files import user_cache_dir
+from .files import user_cache_dir, write_atomic
 
 _MAGIC = b"jaxcontact-executable 1\n"
 _SUFFIX = ".jxc"
@@ -160,15 +159,7 @@ def _store(path: pathlib.Path, key: str, executable, out_structure, targets) -> 
     digest = hashlib.sha256(payload).hexdigest()
     header = json.dumps({"key": key, "length": len(payload), "sha256": digest, "targets": list(targets)})
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as f:
-                f.write(_MAGIC + header.encode() + b"\n" + payload)
-            os.replace(tmp, path)
-        except BaseException:
-            pathlib.Path(tmp).unlink(missing_ok=True)
-            raise
+        write_atomic(path, lambda f: f.write(_MAGIC + header.encode() + b"\n" + payload), binary=True)
     except OSError:
         return False
     return True
@@ -218,32 +209,36 @@ def compiled(name: str, fn, args):
     key, durable = _key(name, dynamic, static)
     with _LOCK:
         entry = _MEMORY.get(key)
-    if entry is not None:
-        executable, out_structure, _ = entry
-        return jax.tree.unflatten(out_structure, executable(*leaves))
+    out = None
+    if entry is None:
+        entry, out = _load_or_compile(fn, leaves, structure, static, key, durable)
+        with _LOCK:
+            _MEMORY[key] = entry
+    executable, out_structure, _ = entry
+    return jax.tree.unflatten(out_structure, executable(*leaves) if out is None else out)
+
+
+def _load_or_compile(fn, leaves, structure, static, key, durable):
+    """(The entry, and its outputs at `leaves` where they were computed to check a loaded one):
+    from disk where a whole entry of `key` loads and runs, else compiled (and stored)."""
     directory = cache_dir() if durable else None
     path = None if directory is None else _path(directory, key)
     existed = path is not None and path.exists()
     entry = None if path is None else _load(path, key)
-    out = None
     if entry is not None:
         # A loaded executable's first run is checked: one that fails is recompiled, never trusted.
         try:
             out = jax.block_until_ready(entry[0](*leaves))
             _COUNTS["loaded"] += 1
+            return entry, out
         except Exception:  # noqa: BLE001
-            entry = None
             path.unlink(missing_ok=True)
-    if entry is None:
-        _COUNTS["refused"] += existed
-        entry = _compile(fn, leaves, structure, static)
-        _COUNTS["compiled"] += 1
-        if path is not None and _store(path, key, *entry):
-            _COUNTS["stored"] += 1
-    with _LOCK:
-        _MEMORY[key] = entry
-    executable, out_structure, _ = entry
-    return jax.tree.unflatten(out_structure, executable(*leaves) if out is None else out)
+    _COUNTS["refused"] += existed
+    entry = _compile(fn, leaves, structure, static)
+    _COUNTS["compiled"] += 1
+    if path is not None and _store(path, key, *entry):
+        _COUNTS["stored"] += 1
+    return entry, None
 
 
 class CacheInfo(eqx.Module):
