@@ -233,6 +233,8 @@ def test_warmup_covers_each_model_class_and_fit_method_and_fills_the_cache(direc
     for method in ("lm", "optax", "master"):
         assert any(label.startswith(f"calibrate {method}, NonNewtonianDashpot") for label in labels)
     label, first = cases[0]
+    before = jc.cache_info()  # (the starting models' scales are kept too)
     restitution = np.asarray(first())
     assert np.all((restitution > 0) & (restitution < 1))  # the example's LCS sphere rebounds
-    assert jc.cache_info().stored == 1 and jc.cache_info().entries == 1
+    after = jc.cache_info()
+    assert after.stored == before.stored + 1 and after.entries == before.entries + 1

@@ -23,7 +23,6 @@ from typing import TYPE_CHECKING
 import jax
 import jax.numpy as jnp
 from jax.sharding import Mesh
-import jax.tree_util as jtu
 from jaxtyping import ArrayLike
 import numpy as np
 
@@ -34,11 +33,11 @@ from .._physics.models import AbstractForceModel
 from .._scaling import scale
 from .._solve.batching import check_batching
 from .._solve.options import SolverOptions
-from .._util.arrays import as_array, cast, pad
+from .._util.arrays import as_array, cast, pad, stack, take
 from .._util.compiled import compiled
 from .._util.validation import check_restitution_data, is_concrete
 from .calibration import Calibration
-from .fitting import Config, Data, decode, Family, fit_all, fit_batch, free_parameters
+from .fitting import Config, Data, fit_models, fit_models_jit, free_parameters
 
 if TYPE_CHECKING:
     import optax
@@ -87,24 +86,19 @@ def calibrate_batch(
         config = dataclasses.replace(config, table=_master_table(models[0]))
     dtype = jnp.result_type(float) if dtype is None else dtype
     batch, padded_sigma = _pad_datasets(checked, dtype)
-    contacts = [cast(c, dtype) for c in contacts]
-    encoded = [Family.encode(m, c, dtype) for m, c in zip(models, contacts, strict=True)]
-    stack = lambda *xs: jnp.stack(xs)  # noqa: E731
-    theta0 = jnp.stack([t for t, _ in encoded])
-    family = jtu.tree_map(stack, *[f for _, f in encoded])
-    contact = jtu.tree_map(stack, *contacts)
-    args = (theta0, family, contact, batch, config, mesh)
-    out = compiled("fit", fit_all, args) if mesh is None and is_concrete(args) else fit_batch(*args)
+    model = stack([cast(m, dtype) for m in models])
+    contact = stack([cast(c, dtype) for c in contacts])
+    args = (model, contact, batch, config, mesh)
+    concrete = mesh is None and is_concrete(args)
+    fitted_model, out = compiled("calibrate", fit_models, args) if concrete else fit_models_jit(*args)
     # Back to the longest dataset's length (the bucket's padding is masked: it changes nothing).
-    length = max(v.size for v, _, _ in checked)
-    batch, padded_sigma = jtu.tree_map(lambda x: x[:, :length], (batch, padded_sigma))
-    out = dataclasses.replace(out, residuals=out.residuals[:, :length], fitted=out.fitted[:, :length])
-    fitted = [decode(m, t) for m, t in zip(models, out.theta, strict=True)]
-    fitted_model = jtu.tree_map(stack, *fitted)
+    cut = (slice(None), slice(max(v.size for v, _, _ in checked)))
+    batch, padded_sigma = take((batch, padded_sigma), cut)
+    out = dataclasses.replace(out, residuals=take(out.residuals, cut), fitted=take(out.fitted, cut))
     if method == "master":
-        ode_difference = _ode_difference(fitted, contacts, batch, out.fitted)
+        ode_difference = _ode_difference(fitted_model, contact, batch, out.fitted)
     else:
-        ode_difference = jnp.full(out.loss.shape, jnp.nan, dtype)
+        ode_difference = as_array(np.full(len(models), np.nan), dtype)
     return Calibration(
         model=fitted_model,
         contact=contact,
@@ -116,13 +110,13 @@ def calibrate_batch(
         residuals=out.residuals,
         v0=batch.v0,
         restitution=batch.restitution,
-        sigma=jnp.asarray(padded_sigma, dtype),
+        sigma=as_array(padded_sigma, dtype),
         mask=batch.mask,
         fitted_restitution=out.fitted,
         status=out.status,
         identifiable=out.identifiable,
         num_steps=out.num_steps,
-        loss_history=out.history[:, : int(config.steps)],
+        loss_history=take(out.history, (slice(None), slice(int(config.steps)))),
         ode_difference=ode_difference,
     )
 
@@ -139,15 +133,20 @@ def _master_table(model: AbstractForceModel) -> MasterTable:
     return table
 
 
-def _ode_difference(fitted, contacts, batch, master_restitution):
+def _ode_difference(model, contact, batch, master_restitution):
     """max |e_ODE - e_master| over each dataset's points at its fitted model (the ODE solve at the
-    defaults): how far the master curve's fit is from what the solve says."""
+    defaults): how far the master curve's fit is from what the solve says. `model`, `contact` and
+    `batch` are stacked, one row per dataset."""
     out = []
-    for i, (model, contact) in enumerate(zip(fitted, contacts, strict=True)):
-        ode = collide(model, contact, batch.v0[i]).restitution
-        gap = jnp.where(batch.mask[i], jnp.abs(ode - master_restitution[i]), 0.0)
-        out.append(jnp.max(gap))
-    return jnp.stack(out)
+    for i in range(batch.v0.shape[0]):
+        ode = collide(take(model, i), take(contact, i), take(batch.v0, i)).restitution
+        if not is_concrete(ode):
+            gap = jnp.where(batch.mask[i], jnp.abs(ode - master_restitution[i]), 0.0)
+            out.append(jnp.max(gap))
+            continue
+        gap = np.abs(np.asarray(ode) - np.asarray(master_restitution)[i])
+        out.append(np.max(np.where(np.asarray(batch.mask)[i], gap, 0.0)))
+    return stack(out)
 
 
 def _check_batching_arguments(mesh, solver_options, optimizer, method):
@@ -241,13 +240,13 @@ def _pad_datasets(checked, dtype):
         weight = np.ones_like(v) if s is None else 1.0 / (v * s)
         data.append(
             Data(
-                v0=jnp.asarray(pad(v, length, v[0]), dtype),
-                restitution=jnp.asarray(pad(e, length, e[0]), dtype),
-                weight=jnp.asarray(pad(weight, length, 0.0), dtype),
-                mask=jnp.asarray(pad(np.ones(v.size, bool), length, False)),
+                v0=as_array(pad(v, length, v[0]), dtype),
+                restitution=as_array(pad(e, length, e[0]), dtype),
+                weight=as_array(pad(weight, length, 0.0), dtype),
+                mask=as_array(pad(np.ones(v.size, bool), length, False)),
             )
         )
-    return jtu.tree_map(lambda *xs: jnp.stack(xs), *data), np.stack(padded_sigma)
+    return stack(data), np.stack(padded_sigma)
 
 
 def calibrate(
@@ -351,5 +350,8 @@ def starting_model(
     e = float(np.clip(np.median(np.asarray(restitution, float)), 0.05, 0.995))
     # Tsuji's Λ is its α_d, exactly (C = α_d·√(m*·K)), whose restitution is e at every v0.
     lam = math.sqrt(5.0) * -math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
-    damping = lam / float(scale(unit, contact, v).lam)  # the unit model's Λ is Λ per unit C
+    # The unit model's Λ is Λ per unit C (through a kept executable: eagerly, `scale`'s dozen
+    # small operations would each compile in every new process).
+    inputs = cast((unit, contact, v), jnp.result_type(float))
+    damping = lam / float(compiled("scale", scale, inputs).lam)
     return unit.with_damping(damping)

@@ -1,11 +1,9 @@
 """`Calibration`: the result of a fit, with its data, statistics and diagnosis."""
 
 import dataclasses
-import math
 
 import equinox as eqx
 import jax.numpy as jnp
-import jax.tree_util as jtu
 from jaxtyping import Array, ArrayLike, Bool, Float, Int
 import numpy as np
 
@@ -21,10 +19,12 @@ from .._physics.models import (
     PowerLaw,
     Tsuji,
 )
+from .._util.arrays import take
+from .._util.json_values import decode_json, encode_json
 from .fitting import STATUS
 
 # The model classes `Calibration.from_dict` rebuilds, by name.
-_MODEL_CLASSES = {
+MODEL_CLASSES = {
     cls.__name__: cls
     for cls in (PowerLaw, NonNewtonianDashpot, Hertz, LeeHerrmann, KuwabaraKono, Tsuji, LinearSpringDashpot)
 }
@@ -46,36 +46,6 @@ _ARRAYS = {
     "ode_difference": "ode_difference",
 }
 _CONTACT = {"mass": "mass_kg", "radius": "radius_m", "modulus": "modulus_pa"}
-
-
-def _encode(x):
-    """`x` (a number, an array or `None`) as JSON values: nested lists of numbers, NaN as `None`,
-    ±inf as the strings `"inf"`/`"-inf"`; booleans and integers as they are."""
-    if x is None:
-        return None
-    value = np.asarray(x).tolist()
-
-    def one(v):
-        if isinstance(v, list):
-            return [one(u) for u in v]
-        if isinstance(v, float) and not math.isfinite(v):
-            return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
-        return v
-
-    return one(value)
-
-
-def _decode(value, dtype):
-    """The inverse of `_encode`: a JAX array of `dtype` (`None` as NaN, "inf"/"-inf"/"nan" as such)."""
-
-    def one(v):
-        if isinstance(v, list):
-            return [one(u) for u in v]
-        if v is None:
-            return math.nan
-        return float(v) if isinstance(v, str) else v
-
-    return jnp.asarray(np.asarray(one(value), dtype=dtype))
 
 
 class Calibration(eqx.Module):
@@ -158,7 +128,7 @@ class Calibration(eqx.Module):
     def __getitem__(self, i) -> "Calibration":
         if self.loss.ndim == 0:
             raise TypeError("a single Calibration cannot be indexed")
-        return jtu.tree_map(lambda x: x[i], self)
+        return take(self, i)
 
     def _single(self):
         if self.loss.ndim != 0:
@@ -212,27 +182,27 @@ class Calibration(eqx.Module):
         out = {
             "model": type(self.model).__name__,
             "model_fields": {
-                f.name: _encode(getattr(self.model, f.name)) for f in dataclasses.fields(self.model)
+                f.name: encode_json(getattr(self.model, f.name)) for f in dataclasses.fields(self.model)
             },
-            "contact": {key: _encode(getattr(self.contact, name)) for name, key in _CONTACT.items()},
+            "contact": {key: encode_json(getattr(self.contact, name)) for name, key in _CONTACT.items()},
             "names": list(self.names),
             "method": self.method,
             "parameters": {
-                name: {"value": _encode(value), "standard_error": _encode(error)}
+                name: {"value": encode_json(value), "standard_error": encode_json(error)}
                 for name, (value, error) in self.parameters().items()
             },
         }
         arrays = {name: getattr(self, name) for name in _ARRAYS}
         if arrays["ode_difference"] is None:
             arrays["ode_difference"] = np.asarray(np.nan, np.asarray(self.loss).dtype)
-        out |= {key: _encode(arrays[name]) for name, key in _ARRAYS.items()}
+        out |= {key: encode_json(arrays[name]) for name, key in _ARRAYS.items()}
         if np.all(np.isnan(np.asarray(self.sigma))):
             out["sigma"] = None
         out["dtypes"] = {name: str(np.asarray(arrays[name]).dtype) for name in _ARRAYS}
         out |= {
             "converged": bool(self.converged),
             "reason": self.reason,
-            "rms_restitution": _encode(self.rms),
+            "rms_restitution": encode_json(self.rms),
         }
         return out
 
@@ -255,9 +225,9 @@ class Calibration(eqx.Module):
 
         `ValueError` for an unknown model class or a missing key.
         """
-        if d.get("model") not in _MODEL_CLASSES:
-            raise ValueError(f"unknown model class {d.get('model')!r}; known: {', '.join(_MODEL_CLASSES)}")
-        model_class = _MODEL_CLASSES[d["model"]]
+        if d.get("model") not in MODEL_CLASSES:
+            raise ValueError(f"unknown model class {d.get('model')!r}; known: {', '.join(MODEL_CLASSES)}")
+        model_class = MODEL_CLASSES[d["model"]]
         if "ode_difference" not in d:  # written before the field existed
             d = d | {"ode_difference": None, "dtypes": d.get("dtypes", {}) | {"ode_difference": "float64"}}
         try:
@@ -273,11 +243,11 @@ class Calibration(eqx.Module):
             arrays["sigma"] = [None] * len(arrays["v0"])
         # Fields in declaration order are the classes' __init__ arguments.
         return cls(
-            model=model_class(*[None if x is None else _decode(x, real) for x in fields]),
-            contact=Contact(**{name: _decode(x, real) for name, x in contact.items()}),
+            model=model_class(*[None if x is None else decode_json(x, real) for x in fields]),
+            contact=Contact(**{name: decode_json(x, real) for name, x in contact.items()}),
             names=names,
             method=method,
-            **{name: _decode(value, dtypes[name]) for name, value in arrays.items()},
+            **{name: decode_json(value, dtypes[name]) for name, value in arrays.items()},
         )
 
     def summary(self) -> str:

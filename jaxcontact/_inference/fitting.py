@@ -193,6 +193,25 @@ def _model_restitution(family, contact, config):
     return restitution
 
 
+def model_restitution(family: Family, contact: Contact, options: SolverOptions, table=None):
+    """θ ↦ (restitution, separated) of `family`'s model at the velocities `v0` (m/s), by the ODE
+    solve at `options` or read from the master `table`, with the exact per-point Jacobian as its
+    derivative (forward mode), for callers other than the fits (the posterior's log-density)."""
+    config = Config(
+        method="lm",
+        gradients="forward",
+        optimizer=None,
+        buffer=1,
+        weighted=jnp.array(True),
+        progress=None,
+        options=options,
+        steps=jnp.array(1),
+        tol=jnp.array(1.0),
+        table=table,
+    )
+    return _model_restitution(family, contact, config)
+
+
 def _residual_fn(family, contact, data, config):
     """θ ↦ (r, (e_model, separated)), r_i = w_i·v0_i·(e_i - e_model,i)."""
     restitution = _model_restitution(family, contact, config)
@@ -371,4 +390,15 @@ def fit_all(theta0, family, contact, data, config, mesh=None):
     return jtu.tree_map(lambda x: x[:count], out)
 
 
-fit_batch = eqx.filter_jit(fit_all)
+def fit_models(model, contact, data, config, mesh=None):
+    """(The fitted models, their `Fit`) for a batch of starting models, contacts and datasets,
+    stacked along a leading axis: each model encoded as the `Family` (θ₀), fitted (`fit_all`), and
+    decoded back to its class. One traced function from the inputs to the outputs, so that a
+    process that loads it compiles nothing."""
+    dtype = data.v0.dtype
+    theta0, family = jax.vmap(lambda m, c: Family.encode(m, c, dtype))(model, contact)
+    out = fit_all(theta0, family, contact, data, config, mesh)
+    return jax.vmap(decode)(model, out.theta), out
+
+
+fit_models_jit = eqx.filter_jit(fit_models)

@@ -50,11 +50,15 @@ def evaluate(knots, coefficients, x, xp=jnp, step=None):
 
 def collocation(x: np.ndarray) -> np.ndarray:
     """The matrix A[k, j] = B_j(x_k) of the not-a-knot cubic spline on sites x."""
-    knots = not_a_knot(x)
-    a = np.zeros((x.size, x.size))
-    for k, xk in enumerate(x):
-        i, b = basis(knots, xk, xp=np)
-        a[k, i - 3 : i + 1] = b
+    return _basis_matrix(not_a_knot(x), x)
+
+
+def _basis_matrix(knots: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """The matrix A[k, j] = B_j(points_k) of the cubic B-splines on `knots` (numpy, vectorised)."""
+    i, b = basis(knots, points, xp=np)  # (points,), (4, points)
+    a = np.zeros((points.size, knots.size - 4))
+    rows = np.arange(points.size)[:, None]
+    a[rows, i[:, None] - 3 + np.arange(4)] = b.T
     return a
 
 
@@ -62,16 +66,10 @@ def cell_polynomials(x: np.ndarray, coefficients: np.ndarray) -> np.ndarray:
     """The not-a-knot spline on sites `x` with B-spline `coefficients` (first axis) as one cubic
     per cell in power form: `p[c, ..., d]` with s(x_c + t·(x_{c+1} - x_c)) = Σ_d p[c, ..., d]·t^d,
     0 ≤ t ≤ 1 (exact: each cell holds one cubic piece)."""
-    knots = not_a_knot(x)
-    t = np.array([0.0, 1 / 3, 2 / 3, 1.0])
-    cells = x.size - 1
-    sample = np.zeros((cells, 4, x.size))
-    for c in range(cells):
-        for m, tm in enumerate(t):
-            # The interior of the cell, so that the span is this cell's piece even at t = 0, 1.
-            point = x[c] + np.clip(tm, 1e-9, 1 - 1e-9) * (x[c + 1] - x[c])
-            i, b = basis(knots, point, xp=np)
-            sample[c, m, i - 3 : i + 1] = b
+    # The interior of each cell, so that the span is this cell's piece even at t = 0, 1.
+    t = np.clip(np.array([0.0, 1 / 3, 2 / 3, 1.0]), 1e-9, 1 - 1e-9)
+    points = x[:-1, None] + t * np.diff(x)[:, None]  # (cells, 4)
+    sample = _basis_matrix(not_a_knot(x), points.reshape(-1)).reshape(*points.shape, x.size)
     values = np.tensordot(sample, coefficients, axes=([2], [0]))  # (cells, 4, ...)
-    inverse = np.linalg.inv(np.vander(np.clip(t, 1e-9, 1 - 1e-9), 4, increasing=True))
+    inverse = np.linalg.inv(np.vander(t, 4, increasing=True))
     return np.moveaxis(np.tensordot(inverse, values, axes=([1], [1])), 0, -1)

@@ -31,6 +31,7 @@ from jaxtyping import Array, Float
 import numpy as np
 
 from .._physics.models import AbstractForceModel
+from .._util.arrays import as_array
 from .._util.files import data_file
 from .._util.lookup import Lookup
 from .splines import basis, cell_polynomials, collocation, evaluate, interpolate, not_a_knot
@@ -270,8 +271,9 @@ def _coefficients(values: np.ndarray, axes) -> np.ndarray:
     """B-spline coefficients of the not-a-knot interpolant of `values` (fields first) on `axes`."""
     coefficients = values
     for axis, x in enumerate(axes):
-        inverse = np.linalg.inv(collocation(x))
-        coefficients = np.moveaxis(np.tensordot(inverse, coefficients, axes=([1], [axis + 1])), 0, axis + 1)
+        moved = np.moveaxis(coefficients, axis + 1, 0)
+        solved = np.linalg.solve(collocation(x), moved.reshape(x.size, -1)).reshape(moved.shape)
+        coefficients = np.moveaxis(solved, 0, axis + 1)
     return coefficients
 
 
@@ -295,11 +297,11 @@ def make_table(
         name=name,
         exponents=tuple(exponents),
         axes=tuple(tuple(float(v) for v in a) for a in axes),
-        anchor=jnp.asarray(anchor),
-        boundary=jnp.asarray(boundary),
-        boundary_n=jnp.asarray(boundary_n),
-        values=MasterValues(*(jnp.asarray(values[f]) for f in FIELDS)),
-        cells=jnp.asarray(cells),
+        anchor=as_array(anchor),
+        boundary=as_array(boundary),
+        boundary_n=as_array(boundary_n),
+        values=MasterValues(*(as_array(values[f]) for f in FIELDS)),
+        cells=as_array(cells),
         edges=tuple(tuple(float(b) for b in e) for e in edges),
         cap=float(cap),
     )

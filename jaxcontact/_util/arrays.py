@@ -38,6 +38,30 @@ def as_array(x, dtype=None):
     return jax.device_put(x.astype(jax.dtypes.canonicalize_dtype(x.dtype), copy=False))
 
 
+def stack(trees):
+    """The leaves of equally structured `trees` stacked along a new first axis. Concrete leaves
+    go through numpy (an eager `jnp.stack` compiles in every new process), traced ones through `jnp`."""
+
+    def one(*xs):
+        if any(isinstance(x, jax.core.Tracer) for x in xs):
+            return jnp.stack(xs)
+        return as_array(np.stack([np.asarray(x) for x in xs]))
+
+    return jtu.tree_map(one, *trees)
+
+
+def take(tree, index):
+    """Every array leaf of `tree` indexed by `index` (an int, a slice or a tuple of them), through
+    numpy where it is concrete (eager JAX indexing compiles in every new process)."""
+
+    def one(x):
+        if isinstance(x, jax.core.Tracer) or not isinstance(x, (jax.Array, np.ndarray)):
+            return x[index]
+        return as_array(np.asarray(x)[index])
+
+    return jtu.tree_map(one, tree)
+
+
 def cast(tree, dtype):
     """Every array-like leaf of `tree` as a `dtype` array."""
     return jtu.tree_map(lambda x: as_array(x, dtype) if eqx.is_array_like(x) else x, tree)
