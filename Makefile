@@ -31,7 +31,7 @@ lint: $(STAMP_TEST)
 	$(BIN)/ruff format --check .
 
 # The slowest test files first, so that the two workers finish together.
-SLOW_FIRST := tests/test_notebooks.py tests/test_calibrate.py tests/test_calibrate_soft.py tests/test_calibrate_master.py tests/test_reproduce.py tests/test_lammps.py tests/test_lammps_example.py tests/test_calibrate_optax.py tests/test_batching.py tests/test_bad_input.py tests/test_gradients.py tests/test_properties.py tests/test_master.py
+SLOW_FIRST := tests/test_notebooks.py tests/test_posterior_sbc.py tests/test_posterior.py tests/test_calibrate.py tests/test_calibrate_soft.py tests/test_calibrate_master.py tests/test_reproduce.py tests/test_lammps.py tests/test_lammps_example.py tests/test_calibrate_optax.py tests/test_batching.py tests/test_bad_input.py tests/test_gradients.py tests/test_properties.py tests/test_master.py
 TESTS := $(SLOW_FIRST) $(filter-out $(SLOW_FIRST),$(sort $(wildcard tests/test_*.py)))
 
 test: $(STAMP_TEST) lint docs
@@ -55,6 +55,8 @@ bench: $(STAMP_TEST)
 	$(BIN)/python benchmarks/master_timing.py
 	$(BIN)/python benchmarks/compile_timing.py
 	$(BIN)/python benchmarks/startup_timing.py
+	$(BIN)/python benchmarks/posterior_timing.py
+	$(BIN)/python benchmarks/posterior_sbc.py
 
 # The LAMMPS plugin (pair style jc/powerlaw, fix jc/wall/powerlaw), built against the installed
 # LAMMPS wheel into ~/.cache/jaxcontact/lammps-plugin/ (the tests build it on first use too).

@@ -110,6 +110,7 @@ nav:
   - The solve and its accuracy: solve.md
   - Derivatives: derivatives.md
   - Calibration: calibration.md
+  - Posterior calibration: posterior.md
   - The master path: master.md
   - Reproducing the paper: reproduce.md
   - The command line: cli.md
@@ -124,5 +125,6 @@ nav:
       - Overview: notebooks.md
       - notebooks/restitution_curves.ipynb
       - notebooks/calibration.ipynb
+      - notebooks/posterior.ipynb
       - notebooks/model_comparison.ipynb
       - notebooks/ml_pipeline.ipynb

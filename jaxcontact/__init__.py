@@ -14,6 +14,7 @@ padding, powers, lookups) → `_physics` (materials, contacts, force models, the
 own: `import jaxcontact.lammps`) → `_apps` (figures, reproduction, report) → `_cli`.
 """
 
+from ._apps.figures import posterior_plot as posterior_plot
 from ._apps.reproduce import (
     Check as Check,
     reproduce as reproduce,
@@ -34,6 +35,9 @@ from ._inference.identifiability import (
     Identifiability as Identifiability,
     identifiability as identifiability,
 )
+from ._inference.posterior import Posterior as Posterior, RestitutionBand as RestitutionBand
+from ._inference.priors import Prior as Prior
+from ._inference.sampling import posterior as posterior, posterior_batch as posterior_batch
 from ._master.build import build_tables as build_tables
 from ._master.inverse import (
     damping_for_restitution as damping_for_restitution,

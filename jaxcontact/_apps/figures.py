@@ -235,3 +235,82 @@ def identifiability_map(
     fig.tight_layout(rect=(0, 0.06, 1, 1))
     _save(fig, path, svg=True)
     return path
+
+
+def posterior_plot(posterior, path, *, title: str, note: str = "", velocities=None) -> pathlib.Path:
+    """A corner plot of the posterior draws, with the least-squares estimate and its Gaussian 90 %
+    ellipse overlaid, beside the posterior band of restitution against velocity with the data.
+
+    **Arguments:**
+
+    - `posterior`: a single [`Posterior`][jaxcontact.Posterior].
+    - `path`: the PNG to write.
+    - `title`: the figure title; `note`: a line of provenance printed under the axes.
+    - `velocities`: where to draw the band, in m/s (default: from a fifth of the data's lowest
+        velocity to twice its highest, so that the extrapolation shows).
+
+    **Returns:**
+
+    The PNG's path.
+    """
+    from .._inference.posterior import gaussian_ellipse
+
+    path = pathlib.Path(path)
+    names = posterior.names
+    draws = np.asarray(posterior.draws).reshape(-1, len(names))
+    estimate, covariance = np.asarray(posterior.estimate), np.asarray(posterior.covariance)
+    p = len(names)
+    fig = _figure(figsize=(5 + 3 * p, 2.6 * p + 1.2))
+    grid = fig.add_gridspec(p, p + 2)
+    for i in range(p):
+        for j in range(i + 1):
+            ax = fig.add_subplot(grid[i, j])
+            if i == j:
+                ax.hist(draws[:, i], bins=50, color="C0", alpha=0.7, density=True)
+                sd = np.sqrt(covariance[i, i])
+                if np.isfinite(sd) and sd > 0:
+                    x = np.linspace(draws[:, i].min(), draws[:, i].max(), 200)
+                    gauss = np.exp(-0.5 * ((x - estimate[i]) / sd) ** 2) / (sd * np.sqrt(2 * np.pi))
+                    ax.plot(x, gauss, color="C3", lw=1.2, label="least squares (Gaussian)")
+                ax.set_yticks([])
+            else:
+                ax.hist2d(draws[:, j], draws[:, i], bins=60, cmap="Blues")
+                block = covariance[np.ix_([j, i], [j, i])]
+                if np.all(np.isfinite(block)):
+                    outline = gaussian_ellipse(estimate[[j, i]], block, 0.9)
+                    ax.plot(outline[:, 0], outline[:, 1], color="C3", lw=1.2)
+                ax.plot(estimate[j], estimate[i], "+", color="C3", ms=10)
+            if i == p - 1:
+                ax.set_xlabel(names[j])
+            if j == 0 and i > 0:
+                ax.set_ylabel(names[i])
+    fig.axes[0].legend(fontsize=7, loc="upper left")
+    band_ax = fig.add_subplot(grid[:, p:])
+    _band(band_ax, posterior, velocities)
+    fig.suptitle(title, fontsize=10)
+    if note:
+        fig.text(0.5, 0.005, textwrap.fill(note, 140), ha="center", va="bottom", fontsize=6, color="0.3")
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    _save(fig, path)
+    return path
+
+
+def _band(ax, posterior, velocities) -> None:
+    """The 5-95 % posterior band of e(v0) and its median, with the data and their range shaded."""
+    mask = np.asarray(posterior.mask)
+    v0, e = np.asarray(posterior.v0)[mask], np.asarray(posterior.restitution)[mask]
+    sigma = np.asarray(posterior.sigma)[mask]
+    if velocities is None:
+        velocities = np.geomspace(0.2 * v0.min(), 2.0 * v0.max(), 40)
+    band = posterior.predict(velocities)
+    lo, mid, hi = np.asarray(band.restitution)
+    ax.axvspan(v0.min(), v0.max(), color="0.92", zorder=0, label="the data's range")
+    ax.fill_between(velocities, lo, hi, color="C0", alpha=0.3, label="posterior 5-95 %")
+    ax.plot(velocities, mid, color="C0", label="posterior median")
+    errors = None if np.all(np.isnan(sigma)) else sigma
+    ax.errorbar(v0, e, yerr=errors, fmt="o", ms=3, capsize=2, color="k", label="data")
+    ax.set_xscale("log")
+    ax.set_xlabel("impact velocity $v_0$ (m/s)")
+    ax.set_ylabel("coefficient of restitution $e$ (-)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)

@@ -3,11 +3,11 @@
 import argparse
 import sys
 
-from . import cache, curve, demo, fit, generate, identifiability, lammps, reproduce, tables, warmup
+from . import cache, curve, demo, fit, generate, identifiability, lammps, posterior, reproduce, tables, warmup
 from .common import enable_x64, Parser
 
 # In the order `jaxcontact --help` lists them.
-COMMANDS = (demo, fit, curve, reproduce, generate, tables, identifiability, lammps, warmup, cache)
+COMMANDS = (demo, fit, posterior, curve, reproduce, generate, tables, identifiability, lammps, warmup, cache)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -21,6 +21,7 @@ def build_parser() -> argparse.ArgumentParser:
         "  jaxcontact reproduce --out out             the paper's Figs. 2, 5-12 and a report (about 40 s)\n"
         "  jaxcontact curve --sphere SS --mu 1.74e5 --n 1.48 --v 0.05:3:200 --plot curve.png\n"
         "  jaxcontact fit data/example_LCS_on_SS_generated_from_table3.csv --sphere LCS --plot fit.png\n"
+        "  jaxcontact posterior data/example_LCS_on_SS_generated_from_table3.csv --sphere LCS --plot p.png\n"
         "  jaxcontact generate --sphere LCS --v 0.8:2.6:12 --sigma 0.005 --out generated.csv\n"
         "  jaxcontact lammps --sphere LCS --wall SS --out in.contact   LAMMPS commands of the Table 3 model\n"
         "  jaxcontact warmup                          compile the common calls once, for later processes\n"
