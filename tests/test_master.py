@@ -354,3 +354,31 @@ def test_the_paper_is_served_from_1e_3_to_50_m_s():
         assert bool(jnp.all(fast.separated)), label
         slow = jc.collide(arrays(model), arrays(contact), few)
         np.testing.assert_allclose(fast.restitution[::57], slow.restitution, atol=2e-7, err_msg=label)
+
+
+@pytest.mark.subprocess
+def test_the_tables_first_loaded_inside_a_users_jit_leak_no_tracer():
+    """A fresh process whose first master-path call is under `jax.jit`: the tables (cached for the
+    process) are built while tracing, and must hold arrays, not the trace's tracers."""
+    import subprocess
+    import sys
+    import textwrap
+
+    code = textwrap.dedent(
+        """
+        import jax
+        jax.config.update("jax_enable_x64", True)
+        import jax.numpy as jnp, numpy as np, jaxcontact as jc
+        c = jc.Contact.sphere_wall(jc.material("LCS"), jc.material("SS"))
+        v = np.array([1.0, 2.0])
+        model = lambda lm: jc.NonNewtonianDashpot(jnp.exp(lm), 1.7)
+        f = jax.jit(lambda lm: jc.collide(model(lm), c, v, method="master").restitution)
+        a, b = f(11.8), f(12.0)
+        direct = jc.collide(jc.NonNewtonianDashpot(np.exp(12.0), 1.7), c, v, method="master").restitution
+        print(float(abs(b - direct).max()), float(a[0]))
+        """
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    gap, first = map(float, done.stdout.split()[-2:])
+    assert gap < 1e-12 and 0 < first < 1

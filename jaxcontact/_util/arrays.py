@@ -35,7 +35,10 @@ def as_array(x, dtype=None):
     if isinstance(x, jax.Array) and (dtype is None or x.dtype == dtype):
         return x
     x = np.asarray(x, dtype)
-    return jax.device_put(x.astype(jax.dtypes.canonicalize_dtype(x.dtype), copy=False))
+    # (Evaluated now even while a function is being traced, e.g. a cached table first built inside
+    # a user's `jit`: a traced `device_put` would leak a tracer into what outlives the trace.)
+    with jax.ensure_compile_time_eval():
+        return jax.device_put(x.astype(jax.dtypes.canonicalize_dtype(x.dtype), copy=False))
 
 
 def stack(trees):
