@@ -7,7 +7,9 @@ example (LCS on SS, 12 points, generated from Table 3), on the master path and o
 
 Each line gives the wall seconds, the largest R-hat, the divergences and the log-density gradients
 evaluated (each is one simulated collision per data point, with its derivatives). The ODE path runs
-once (it takes minutes); `--no-ode` leaves it out. Appends the figures to `benchmarks/RESULTS.md`.
+once, with ODE_STEPS draws after ODE_STEPS warm-up steps, and its time is also scaled to 1000 + 1000
+(NUTS costs about the same per step in warm-up and draws); `--no-ode` leaves it out. Appends the
+figures to `benchmarks/RESULTS.md`.
 
 Run: `.venv/bin/python benchmarks/posterior_timing.py [ROUNDS] [--no-ode]`.
 """
@@ -22,6 +24,7 @@ import tempfile
 from _common import Log, run_json
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+ODE_STEPS = 200  # the ODE path's draws and warm-up steps (its 1000 + 1000 take many minutes)
 EXAMPLE = ROOT / "data" / "example_LCS_on_SS_generated_from_table3.csv"
 
 _CODE = f"""
@@ -30,7 +33,7 @@ import jax
 jax.config.update("jax_enable_x64", True)
 import numpy as np
 import jaxcontact as jc
-method, calls = sys.argv[1], int(sys.argv[2])
+method, calls, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 data = jc.load_restitution({str(EXAMPLE)!r})
 contact = jc.Contact.sphere_wall(jc.material("LCS"), jc.material("SS"))
 start = jc.starting_model(jc.NonNewtonianDashpot, contact, data.v0, data.restitution)
@@ -38,7 +41,7 @@ out = []
 for seed in range(calls):
     t = time.perf_counter()
     post = jc.posterior(start, contact, data.v0, data.restitution, sigma=data.sigma, method=method,
-                        seed=seed, progress=False)
+                        seed=seed, progress=False, num_samples=steps, num_warmup=steps)
     jax.block_until_ready(post.draws)
     out.append(dict(seconds=time.perf_counter() - t, rhat=float(np.max(post.rhat)),
                     divergences=int(np.sum(post.divergences)),
@@ -47,8 +50,9 @@ print(json.dumps(out))
 """
 
 
-def _run(method: str, calls: int, cache: str):
-    out, error = run_json(_CODE, method, calls, env=dict(os.environ, JAXCONTACT_CACHE_DIR=cache))
+def _run(method: str, calls: int, cache: str, steps: int):
+    env = dict(os.environ, JAXCONTACT_CACHE_DIR=cache)
+    out, error = run_json(_CODE, method, calls, steps, env=env)
     if error:
         raise RuntimeError(error)
     return out
@@ -74,14 +78,24 @@ def main():
     log.say("jc.posterior, 4 chains × 1000 draws after 1000 warm-up steps, bundled example (12 points):")
     figures = {}
     for method in ["master"] + ([] if "--no-ode" in sys.argv else ["ode"]):
+        steps = 1000 if method == "master" else ODE_STEPS
+        if steps != 1000:
+            log.say(
+                f"  ({method}: {steps} draws after {steps} warm-up steps; × {1000 / steps:g} for 1000 + 1000)"
+            )
         with tempfile.TemporaryDirectory() as cache:
             calls = 1 + (rounds if method == "master" else 1)
-            runs = _run(method, calls, cache)  # cold: the first call compiles; then compiled calls
+            runs = _run(method, calls, cache, steps)  # cold: the first call compiles; then compiled ones
             figures[method, "cold"] = _line(log, f"{method}: first call, fresh process, cold", runs[:1])
-            warm = _run(method, 1, cache)
+            warm = _run(method, 1, cache, steps)
             figures[method, "warm"] = _line(log, f"{method}: first call, fresh process, warm", warm)
             median = "median" if len(runs) > 2 else "one call"
             figures[method, "compiled"] = _line(log, f"{method}: once compiled ({median})", runs[1:])
+            if steps != 1000:
+                log.say(
+                    f"  {method}: once compiled, scaled to 1000 + 1000: "
+                    f"{figures[method, 'compiled'] * 1000 / steps:.0f} s"
+                )
     log.say(json.dumps({f"{k[0]} {k[1]}": round(v, 3) for k, v in figures.items()}))
     log.append()
 
