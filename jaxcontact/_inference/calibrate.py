@@ -58,6 +58,7 @@ def calibrate_batch(
     progress: Callable | None = None,
     dtype=None,
     mesh: Mesh | None = None,
+    ode_check: bool = True,
     **solver_options,
 ) -> Calibration:
     """Calibrate many datasets in one vmapped, jit-compiled call: one fit per dataset, each with
@@ -69,6 +70,8 @@ def calibrate_batch(
     - `contacts`: one [`Contact`][] for every dataset, or a sequence (m* in kg, R* in m, E* in Pa).
     - `v0`, `restitution`, `sigma`: sequences with one 1-D array per dataset: impact velocities
         in m/s, measured restitution, and (optionally) its standard errors, dimensionless.
+    - `ode_check`: for `method="master"`, whether the restitution at the optimum is recomputed by
+        the ODE solve (`Calibration.ode_difference`; NaN when skipped, as for the other methods).
     - `mesh`: a one-axis `jax.sharding.Mesh` (e.g. [`batch_mesh`][]`()`) to split the datasets
         over its devices; their number is padded to a multiple of the device count inside.
     - the other arguments: as for [`calibrate`][].
@@ -95,7 +98,7 @@ def calibrate_batch(
     cut = (slice(None), slice(max(v.size for v, _, _ in checked)))
     batch, padded_sigma = take((batch, padded_sigma), cut)
     out = dataclasses.replace(out, residuals=take(out.residuals, cut), fitted=take(out.fitted, cut))
-    if method == "master":
+    if method == "master" and ode_check:
         ode_difference = _ode_difference(fitted_model, contact, batch, out.fitted)
     else:
         ode_difference = as_array(np.full(len(models), np.nan), dtype)

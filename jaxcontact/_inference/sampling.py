@@ -29,7 +29,7 @@ from .._master.tables import MasterTable, table_for
 from .._physics.contact import Contact
 from .._physics.models import AbstractForceModel
 from .._solve.options import SolverOptions
-from .._util.arrays import as_array, cast
+from .._util.arrays import as_array, cast, pad
 from .._util.compiled import compiled
 from .._util.validation import check_restitution_data
 from .calibrate import calibrate_batch
@@ -196,12 +196,11 @@ def _check_data(v0, restitution, sigma, i: int):
     return v, e, s
 
 
-def _check_counts(num_chains, num_samples, num_warmup):
-    for name, value, least in (("num_chains", num_chains, 2), ("num_samples", num_samples, 10)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < least:
-            raise ValueError(f"`{name}` must be an integer ≥ {least} (R-hat needs it), got {value!r}")
-    if isinstance(num_warmup, bool) or not isinstance(num_warmup, int) or num_warmup < 20:
-        raise ValueError(f"`num_warmup` must be an integer ≥ 20, got {num_warmup!r}")
+def _check_integers(**checks) -> None:
+    """`ValueError` for each `name=(value, least, why)` whose value is not an integer ≥ least."""
+    for name, (value, least, why) in checks.items():
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+            raise ValueError(f"`{name}` must be an integer ≥ {least}{why}, got {value!r}")
 
 
 def posterior_batch(
@@ -228,9 +227,14 @@ def posterior_batch(
 
     A [`Posterior`][] whose fields carry a leading axis of the number of datasets.
     """
-    _check_counts(num_chains, num_samples, num_warmup)
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**31:
-        raise ValueError(f"`seed` must be an integer in [0, 2^31), got {seed!r}")
+    _check_integers(
+        num_chains=(num_chains, 2, " (R-hat needs it)"),
+        num_samples=(num_samples, 10, " (R-hat needs it)"),
+        num_warmup=(num_warmup, 20, ""),
+        seed=(seed, 0, ""),
+    )
+    if seed >= 2**31:
+        raise ValueError(f"`seed` must be below 2^31, got {seed!r}")
     if not (progress in (True, False, None) or callable(progress)):
         raise TypeError("`progress` must be True, False, None or a function (done, total)")
     v0, restitution = list(v0), list(restitution)
@@ -255,6 +259,7 @@ def posterior_batch(
         [np.clip(c[1], 0.0, 1.0) for c in checked],  # (the start only: noise may put e above 1)
         sigma=None if infer_noise else [c[2] for c in checked],
         method="master" if method == "master" else "lm",
+        ode_check=False,  # (only the start is needed: no ODE re-check of the master fit)
         **solver_options,
     )
     _report(progress, f"started from the least-squares fit ({time.perf_counter() - start:.1f} s)")
@@ -304,7 +309,7 @@ def _stack_data(calibration, checked, dtype) -> _Data:
         if s is not None:
             sigma[: v.size] = s
         rows.append(sigma)
-        observed.append(np.concatenate([e, np.full(length - v.size, e[0])]))
+        observed.append(pad(e, length, e[0]))
     return _Data(
         model=calibration.model,
         contact=calibration.contact,
