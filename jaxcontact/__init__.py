@@ -14,13 +14,9 @@ padding, powers, lookups) → `_physics` (materials, contacts, force models, the
 own: `import jaxcontact.lammps`) → `_apps` (figures, reproduction, report) → `_cli`.
 """
 
-from ._apps.figures import posterior_plot as posterior_plot
-from ._apps.reproduce import (
-    Check as Check,
-    reproduce as reproduce,
-    Reproduction as Reproduction,
-    reproduction_assumptions as reproduction_assumptions,
-)
+import importlib
+from typing import TYPE_CHECKING
+
 from ._collide import collide as collide, trajectory as trajectory
 from ._inference.calibrate import (
     calibrate as calibrate,
@@ -91,3 +87,33 @@ from ._util.restitution_data import (
 )
 
 __version__ = "0.1.0"
+
+# The applications (figures, the paper's reproduction) load on first use: `import jaxcontact` then
+# costs only the library's own layers (about 0.1 s less; `tests/test_cache.py` checks the import).
+_LAZY = {
+    "posterior_plot": "._apps.figures",
+    "Check": "._apps.reproduce",
+    "reproduce": "._apps.reproduce",
+    "Reproduction": "._apps.reproduce",
+    "reproduction_assumptions": "._apps.reproduce",
+}
+if TYPE_CHECKING:  # (for type checkers and the API reference, which read the source)
+    from ._apps.figures import posterior_plot as posterior_plot
+    from ._apps.reproduce import (
+        Check as Check,
+        reproduce as reproduce,
+        Reproduction as Reproduction,
+        reproduction_assumptions as reproduction_assumptions,
+    )
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'jaxcontact' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

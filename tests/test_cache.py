@@ -187,6 +187,31 @@ print(json.dumps([out.restitution.tolist(), info.loaded, info.compiled]))
 """
 
 
+def test_the_master_path_is_kept_and_one_entry_serves_every_length_up_to_its_bucket(
+    directory, monkeypatch, materials
+):
+    """`collide(method="master")` with concrete inputs: compiled once for lengths 1-128 (padded,
+    cut back), a new process loads it, and the answers are an independent solve's (scipy) to the
+    table's 1e-7."""
+    contact = jc.Contact.sphere_wall(materials["LCS"], materials["SS"])
+    model = jc.NonNewtonianDashpot(1.35e5, 1.72)
+    v = np.linspace(0.8, 2.6, 7)
+    first = np.asarray(jc.collide(model, contact, v, method="master").restitution)
+    assert _counts() == (0, 1, 1, 0)
+    shorter = np.asarray(jc.collide(model, contact, v[:3], method="master").restitution)
+    assert shorter.shape == (3,) and _counts() == (0, 1, 1, 0)
+    np.testing.assert_allclose(shorter, first[:3], rtol=1e-14)
+    _forget(monkeypatch)
+    again = np.asarray(jc.collide(model, contact, v, method="master").restitution)
+    assert _counts() == (1, 1, 1, 0)
+    np.testing.assert_allclose(again, first, rtol=1e-14)
+    k, c = float(model.stiffness(contact)), float(model.damping_coefficient(contact))
+    reference = [
+        reference_collision(float(contact.mass), k, c, 1.5, 1.0, 1.72, u, rtol=1e-11).restitution for u in v
+    ]
+    np.testing.assert_allclose(first, reference, rtol=0, atol=2e-7)
+
+
 @pytest.mark.subprocess
 def test_a_fresh_process_loads_collide_and_gets_the_same_answer(directory, materials):
     env = dict(os.environ, JAXCONTACT_CACHE_DIR=str(directory))
@@ -230,6 +255,8 @@ def test_warmup_covers_each_model_class_and_fit_method_and_fills_the_cache(direc
     labels = [label for label, _ in cases]
     for cls in (*warmup.MODELS, jc.LinearSpringDashpot, jc.Hertz):
         assert f"collide, {cls.__name__}" in labels
+    for cls in warmup.MODELS:
+        assert f"collide master, {cls.__name__}" in labels
     for method in ("lm", "optax", "master"):
         assert any(label.startswith(f"calibrate {method}, NonNewtonianDashpot") for label in labels)
     label, first = cases[0]

@@ -382,3 +382,31 @@ def test_the_tables_first_loaded_inside_a_users_jit_leak_no_tracer():
     assert done.returncode == 0, done.stderr[-2000:]
     gap, first = map(float, done.stdout.split()[-2:])
     assert gap < 1e-12 and 0 < first < 1
+
+
+def test_the_tables_splines_interpolate_reproduce_cubics_and_agree_with_a_dense_solve():
+    """The banded, pivot-free solve of the collocation system against numpy's dense LAPACK solve;
+    the not-a-knot spline through a cubic is that cubic; and the power-form cells evaluate to the
+    B-spline (graded, non-uniform sites as in the tables)."""
+    from jaxcontact._master import splines
+
+    rng = np.random.default_rng(3)
+    x = np.sort(np.concatenate([[0.0, 1.0], rng.uniform(0, 1, 60)])) ** 2
+    values = rng.normal(size=(x.size, 3, 2))
+    coefficients = splines.interpolate(x, values)
+    dense = np.linalg.solve(splines.collocation(x), values.reshape(x.size, -1)).reshape(values.shape)
+    np.testing.assert_allclose(coefficients, dense, rtol=1e-9, atol=1e-9 * np.max(np.abs(dense)))
+
+    cubic = lambda s: 2.0 - s + 3.0 * s**2 - 4.0 * s**3  # noqa: E731
+    knots = splines.not_a_knot(x)
+    fine = np.linspace(0.0, 1.0, 301)
+    spline = splines.evaluate(knots, splines.interpolate(x, cubic(x)), fine, xp=np)
+    np.testing.assert_allclose(spline, cubic(fine), rtol=0, atol=1e-12)
+
+    cells = splines.cell_polynomials(x, coefficients)  # (cells, 3, 2, 4)
+    c = np.clip(np.searchsorted(x, fine, side="right") - 1, 0, x.size - 2)
+    t = (fine - x[c]) / (x[c + 1] - x[c])
+    power = np.einsum("p...d,pd->p...", cells[c], t[:, None] ** np.arange(4))
+    one = lambda i, j: splines.evaluate(knots, coefficients[:, i, j], fine, xp=np)  # noqa: E731
+    direct = [[one(i, j) for j in range(2)] for i in range(3)]
+    np.testing.assert_allclose(power, np.moveaxis(np.array(direct), -1, 0), rtol=0, atol=1e-9)

@@ -41,6 +41,20 @@ def add_parser(subparsers) -> None:
     )
     p.add_argument("--plane", choices=PLANES, default="zplane", help="the wall's normal (default zplane)")
     p.add_argument("--lo", type=float, default=0.0, help="the wall's position on that axis, m (default 0)")
+    p.add_argument(
+        "--soften",
+        type=float,
+        metavar="E",
+        help="soften every material's Young's modulus to E (Pa) and re-calibrate the damping so that "
+        "e(v0) over --velocities is kept (refused where it cannot be kept within 1e-3)",
+    )
+    p.add_argument(
+        "--velocities",
+        type=float,
+        nargs=2,
+        metavar=("LO", "HI"),
+        help="with --soften: the impact velocities (m/s) over which to keep e, e.g. your data's range",
+    )
     p.add_argument("--out", required=True, help="the snippet to write, e.g. in.contact")
     p.set_defaults(func=run)
 
@@ -69,12 +83,20 @@ def snippet(args) -> str:
         "Coefficients that depend on the contact (Hertz's K = 4/3 E* sqrt(R*), Kuwabara-Kono's eta0) are",
         "computed for these materials' radii and masses: give spheres of another size their own type.",
     ]
+    soft = dict(youngs_modulus=args.soften, velocity_range=args.velocities)
+    if args.soften is not None and args.velocities:
+        head.append(
+            f"Softened: every material's E = {args.soften:g} Pa; damping re-calibrated so that e(v0) over "
+            f"{args.velocities[0]:g}-{args.velocities[1]:g} m/s is kept (per contact: the comments below)."
+        )
     if pair:
-        body = pair_commands(the_model, sphere, other, limit_damping=limit)
+        body = pair_commands(the_model, sphere, other, limit_damping=limit, **soft)
         head.append(f"Atom types: 1 = {args.pair[0]}, 2 = {args.pair[1]} (and their cross pair).")
     else:
-        body = pair_commands(the_model, sphere, limit_damping=limit)
-        body += wall_commands(the_model, sphere, other, plane=args.plane, lo=args.lo, limit_damping=limit)
+        body = pair_commands(the_model, sphere, limit_damping=limit, **soft)
+        body += wall_commands(
+            the_model, sphere, other, plane=args.plane, lo=args.lo, limit_damping=limit, **soft
+        )
         head.append(
             f"Every atom type is the sphere; the {args.wall} wall is a {args.plane} at {args.lo:g} m "
             "(fix jc_wall)."

@@ -30,7 +30,8 @@ def add_parser(subparsers) -> None:
     warmup = subparsers.add_parser(
         "warmup",
         help="compile the common entry points once, into the cache of compiled executables",
-        description="Compile collide for each model class (up to 128 velocities a call), calibrate by "
+        description="Compile collide for each model class (up to 128 velocities a call; on the ODE path "
+        "and on the master tables), calibrate by "
         "'lm' and 'optax' (the non-Newtonian dashpot, and the one-parameter models, which share one "
         "compilation) and by 'master', for datasets of up to 16 points, in float64, and keep the "
         "executables in jaxcontact's cache (see 'jaxcontact cache info'), so that later processes "
@@ -55,6 +56,10 @@ def _cases():
     linear = LinearSpringDashpot(1e5, 0.3)  # N/m, N s/m
     cases.append(("collide, LinearSpringDashpot", lambda: collide(linear, contact, v0).restitution))
     cases.append(("collide, Hertz", lambda: collide(Hertz(), contact, v0).restitution))
+    cases += [
+        (f"collide master, {cls.__name__}", lambda m=m: collide(m, contact, v0, method="master").restitution)
+        for cls, m in starts.items()
+    ]
     for method in ("lm", "optax"):
         for cls in (NonNewtonianDashpot, KuwabaraKono):
             label = f"calibrate {method}, {cls.__name__}" + (

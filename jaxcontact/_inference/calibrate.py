@@ -33,7 +33,7 @@ from .._physics.models import AbstractForceModel
 from .._scaling import scale
 from .._solve.batching import check_batching
 from .._solve.options import SolverOptions
-from .._util.arrays import as_array, cast, pad, stack, take
+from .._util.arrays import as_array, bucket, cast, pad, stack, take
 from .._util.compiled import compiled
 from .._util.validation import check_restitution_data, is_concrete
 from .calibration import Calibration
@@ -224,19 +224,10 @@ def _datasets(models, contacts, v0, restitution, sigma):
     return models, contacts, checked
 
 
-def _bucket(n: int) -> int:
-    """The padded length of a dataset of `n` points: 16·4^k, so that one compilation (kept between
-    processes) serves every dataset up to its size."""
-    length = 16
-    while length < n:
-        length *= 4
-    return length
-
-
 def _pad_datasets(checked, dtype):
-    """The datasets padded to one length, that of the longest one's bucket (`_bucket`), and
+    """The datasets padded to one length, that of the longest one's bucket (`bucket`, 16·4^k), and
     stacked (`Data`, masked), and σ padded with NaN."""
-    length = _bucket(max(v.size for v, _, _ in checked))
+    length = bucket(max(v.size for v, _, _ in checked))
     data, padded_sigma = [], []
     for v, e, s in checked:
         padded_sigma.append(pad(np.full(v.size, np.nan) if s is None else s, length, np.nan))

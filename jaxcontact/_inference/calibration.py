@@ -3,7 +3,6 @@
 import dataclasses
 
 import equinox as eqx
-import jax.numpy as jnp
 from jaxtyping import Array, ArrayLike, Bool, Float, Int
 import numpy as np
 
@@ -19,7 +18,7 @@ from .._physics.models import (
     PowerLaw,
     Tsuji,
 )
-from .._util.arrays import take
+from .._util.arrays import array_namespace, take
 from .._util.json_values import decode_json, encode_json
 from .fitting import STATUS
 
@@ -104,7 +103,8 @@ class Calibration(eqx.Module):
 
     @property
     def standard_errors(self) -> Float[Array, "*batch p"]:
-        return jnp.sqrt(jnp.diagonal(self.covariance, axis1=-2, axis2=-1))
+        xp = array_namespace(self.covariance)
+        return xp.sqrt(xp.diagonal(xp.asarray(self.covariance), axis1=-2, axis2=-1))
 
     @property
     def reason(self) -> str | list[str]:
@@ -117,8 +117,10 @@ class Calibration(eqx.Module):
     @property
     def rms(self) -> Float[Array, "*batch"]:
         """The RMS misfit in restitution, sqrt(mean((e_fit - e)²)) over the data points."""
-        err = jnp.where(self.mask, self.fitted_restitution - self.restitution, 0.0)
-        return jnp.sqrt(jnp.sum(err**2, axis=-1) / jnp.sum(self.mask, axis=-1))
+        xp = array_namespace(self.mask, self.fitted_restitution, self.restitution)
+        mask, fitted, e = (xp.asarray(x) for x in (self.mask, self.fitted_restitution, self.restitution))
+        err = xp.where(mask, fitted - e, 0.0)
+        return xp.sqrt(xp.sum(err**2, axis=-1) / xp.sum(mask, axis=-1))
 
     def __len__(self):
         if self.loss.ndim == 0:

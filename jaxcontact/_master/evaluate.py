@@ -12,6 +12,8 @@ from .._scaling import Scale, scale_batch
 from .._solve.outcome import Outcome
 from .._solve.problem import ScaledCollision
 from .._solve.results import assemble, Collision
+from .._util.arrays import as_array, bucket, pad, take
+from .._util.compiled import compiled
 from .._util.validation import is_concrete
 from .tables import MasterTable, table_for
 
@@ -27,7 +29,17 @@ def collide_master(model: AbstractForceModel, contact: Contact, v0) -> Collision
     """`collide(model, contact, v0, method="master")` for a flat, float `v0` (m/s): see
     [`collide`][jaxcontact.collide]. Concrete inputs the table does not serve raise `ValueError`."""
     table = table_for(model)
-    out, refused, where = _evaluate(table, model, contact, v0)
+    if is_concrete((model, contact, v0)):
+        # Padded to a bucket (copies of the last velocity, cut off again) and through the kept
+        # executable, so that a new process or a new length compiles nothing.
+        size = v0.shape[0]
+        padded = as_array(pad(np.asarray(v0), bucket(size, smallest=128)))
+        out, refused, where = compiled("collide_master", _evaluate, (table, model, contact, padded))
+        out = take(out, slice(0, size))
+        cut = lambda x: np.asarray(x)[:size]  # noqa: E731
+        where = eqx.tree_at(lambda w: (w.code, w.v0, w.log_lam), where, replace_fn=cut)
+    else:
+        out, refused, where = _evaluate_traced(table, model, contact, v0)
     # The refusal is decided on values: concrete here also under an eager `jax.jacfwd` or
     # `jax.grad` (the flag and the group carry no derivative), traced only under `jit`, where
     # the refused collisions are NaN with `Outcome.OUTSIDE_TABLE`, and so are their derivatives.
@@ -130,7 +142,6 @@ class _Where(eqx.Module):
     n: Array | None
 
 
-@eqx.filter_jit
 def _evaluate(table: MasterTable, model, contact, v0):
     """(Collision, whether any collision was refused, `_Where`): one compiled evaluation of
     `table` (its grids static, its arrays arguments)."""
@@ -150,3 +161,6 @@ def _evaluate(table: MasterTable, model, contact, v0):
         ),
     )
     return out, jnp.any(where == REFUSED), located
+
+
+_evaluate_traced = eqx.filter_jit(_evaluate)

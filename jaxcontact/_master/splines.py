@@ -36,8 +36,32 @@ def basis(knots, x, xp=jnp, step=None):
 
 
 def interpolate(x: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """The B-spline coefficients of the not-a-knot cubic through `values` at the sites `x`."""
-    return np.linalg.solve(collocation(x), values)
+    """The B-spline coefficients of the not-a-knot cubic through `values` (first axis along the
+    sites; any trailing shape) at the sites `x`."""
+    return solve_banded(collocation(x), values)
+
+
+def solve_banded(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """`a⁻¹ b` for a collocation matrix `a` (square), by Gaussian elimination within its band and
+    without pivoting. A B-spline collocation matrix whose sites satisfy Schoenberg-Whitney is
+    totally positive, and for such matrices elimination without pivoting is stable (de Boor, *A
+    Practical Guide to Splines*, ch. XIII). Each step touches only the band (at most 3 rows below
+    the pivot and 3 columns right of it for cubics), so a table's 1000-site axes take
+    milliseconds where a dense solve takes a tenth of a second."""
+    rows, cols = np.nonzero(a)
+    below, above = int(np.max(rows - cols, initial=0)), int(np.max(cols - rows, initial=0))
+    a = np.array(a, dtype=float)
+    x = np.array(b, dtype=float).reshape(a.shape[0], -1)
+    m = a.shape[0]
+    for j in range(m - 1):
+        lower, right = slice(j + 1, min(j + 1 + below, m)), slice(j, min(j + 1 + above, m))
+        factor = a[lower, j] / a[j, j]
+        a[lower, right] -= factor[:, None] * a[j, right]
+        x[lower] -= factor[:, None] * x[j]
+    for j in range(m - 1, -1, -1):
+        right = slice(j + 1, min(j + 1 + above, m))
+        x[j] = (x[j] - a[j, right] @ x[right]) / a[j, j]
+    return x.reshape(np.shape(b))
 
 
 def evaluate(knots, coefficients, x, xp=jnp, step=None):
@@ -69,7 +93,9 @@ def cell_polynomials(x: np.ndarray, coefficients: np.ndarray) -> np.ndarray:
     # The interior of each cell, so that the span is this cell's piece even at t = 0, 1.
     t = np.clip(np.array([0.0, 1 / 3, 2 / 3, 1.0]), 1e-9, 1 - 1e-9)
     points = x[:-1, None] + t * np.diff(x)[:, None]  # (cells, 4)
-    sample = _basis_matrix(not_a_knot(x), points.reshape(-1)).reshape(*points.shape, x.size)
-    values = np.tensordot(sample, coefficients, axes=([2], [0]))  # (cells, 4, ...)
-    inverse = np.linalg.inv(np.vander(t, 4, increasing=True))
-    return np.moveaxis(np.tensordot(inverse, values, axes=([1], [1])), 0, -1)
+    # The four nonzero B-splines at each point (one span per cell), and the coefficients they weigh.
+    i, b = basis(not_a_knot(x), points, xp=np)  # (cells, 4), (4 splines, cells, 4 points)
+    rows = coefficients[i[:, 0, None] - 3 + np.arange(4)]  # (cells, 4 splines, ...)
+    # Power-form coefficient d of cell c = Σ_t inverse[d, t] Σ_r b[r, c, t] rows[c, r].
+    weights = np.einsum("dt,rct->cdr", np.linalg.inv(np.vander(t, 4, increasing=True)), b)
+    return np.einsum("cdr,cr...->c...d", weights, rows)

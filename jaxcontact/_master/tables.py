@@ -34,7 +34,7 @@ from .._physics.models import AbstractForceModel
 from .._util.arrays import as_array
 from .._util.files import data_file
 from .._util.lookup import Lookup
-from .splines import basis, cell_polynomials, collocation, evaluate, interpolate, not_a_knot
+from .splines import basis, cell_polynomials, evaluate, interpolate, not_a_knot
 
 TABLE_FILE = "master_tables.npz"
 # Dimensionless fields tabulated: times in T, overlap in D, force in m*·v0²/D. The impulses follow
@@ -272,7 +272,7 @@ def _coefficients(values: np.ndarray, axes) -> np.ndarray:
     coefficients = values
     for axis, x in enumerate(axes):
         moved = np.moveaxis(coefficients, axis + 1, 0)
-        solved = np.linalg.solve(collocation(x), moved.reshape(x.size, -1)).reshape(moved.shape)
+        solved = interpolate(x, moved)
         coefficients = np.moveaxis(solved, 0, axis + 1)
     return coefficients
 
@@ -307,7 +307,6 @@ def make_table(
     )
 
 
-@functools.cache
 def load_tables(path: str | None = None) -> Lookup[MasterTable]:
     """The master tables, `{model class name: MasterTable}`, from the bundled
     `data/master_tables.npz` (or `path`, e.g. one written by `jaxcontact tables`), with their spline
@@ -322,7 +321,13 @@ def load_tables(path: str | None = None) -> Lookup[MasterTable]:
     A read-only mapping ([`Lookup`][jaxcontact.Lookup]) from the name of the model class a table
     was built for to its [`MasterTable`][jaxcontact.MasterTable] (dimensionless values).
     """
-    path = data_file(TABLE_FILE) if path is None else path
+    # (One cache entry per file, however it is named: `load_tables()` and `load_tables(None)`
+    # are the same tables.)
+    return _load_tables(str(data_file(TABLE_FILE) if path is None else path))
+
+
+@functools.cache
+def _load_tables(path: str) -> Lookup[MasterTable]:
     with np.load(path, allow_pickle=False) as z:
         meta = json.loads(str(z["meta"]))
         tables = {}

@@ -26,6 +26,15 @@ def pad(x, size: int, fill=None):
     return xp.concatenate([x, tail])
 
 
+def bucket(n: int, smallest: int = 16) -> int:
+    """The padded length for `n` items: `smallest`·4^k, the least such ≥ n, so that one compilation
+    (kept between processes) serves every size up to it, at most 4x the work."""
+    length = smallest
+    while length < n:
+        length *= 4
+    return length
+
+
 def as_array(x, dtype=None):
     """`x` as a JAX array of `dtype` (default: its own, as JAX would canonicalise it). Concrete
     values go through numpy, so that no XLA computation is compiled for the conversion (an eager
@@ -39,6 +48,12 @@ def as_array(x, dtype=None):
     # a user's `jit`: a traced `device_put` would leak a tracer into what outlives the trace.)
     with jax.ensure_compile_time_eval():
         return jax.device_put(x.astype(jax.dtypes.canonicalize_dtype(x.dtype), copy=False))
+
+
+def array_namespace(*xs):
+    """`jnp` if any of `xs` is traced, else `np`: for small results computed after a solve, where
+    an eager `jnp` operation would compile in every new process."""
+    return jnp if any(isinstance(x, jax.core.Tracer) for x in xs) else np
 
 
 def stack(trees):

@@ -4,8 +4,10 @@
 collide as [`collide`][jaxcontact.collide] computes: `pair_style granular` / `fix wall/gran` with
 explicit coefficients for the linear spring-dashpot, Hertz, Lee-Herrmann and Kuwabara-Kono models,
 and the jaxcontact plugin (`pair_style jc/powerlaw`, `fix jc/wall/powerlaw`, built by
-`plugin_path`) for Tsuji, the non-Newtonian dashpot and any `PowerLaw`. `collision` runs a
-two-body collision in LAMMPS from those commands, to check them.
+`plugin_path`) for Tsuji, the non-Newtonian dashpot and any `PowerLaw`. With
+`youngs_modulus=` they soften the stiffness and re-calibrate the damping (`soften`) so that the
+restitution curve is kept. `collision` runs a two-body collision in LAMMPS from those commands,
+to check them.
 
 Not imported by `import jaxcontact`, and LAMMPS itself is imported only by the functions that run
 or build against it. Those need the optional extra, `pip install "jaxcontact[lammps]"` (the
@@ -23,6 +25,7 @@ from ._run import (
     elastic_contact_time as elastic_contact_time,
     LammpsCollision as LammpsCollision,
 )
+from ._soften import soften as soften, Softening as Softening, SofteningRefused as SofteningRefused
 
 __all__ = [
     "collision",
@@ -33,5 +36,8 @@ __all__ = [
     "pair_commands",
     "plugin_path",
     "PluginBuildError",
+    "soften",
+    "Softening",
+    "SofteningRefused",
     "wall_commands",
 ]

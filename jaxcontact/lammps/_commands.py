@@ -13,6 +13,7 @@ from .._physics.materials import Material
 from .._physics.models import AbstractForceModel, PowerLaw
 from .._util.validation import is_concrete
 from ._plugin import plugin_path
+from ._soften import soften, softened
 
 PLANES = ("xplane", "yplane", "zplane")
 FRICTIONLESS = "tangential linear_nohistory 0 0"
@@ -133,6 +134,45 @@ def _label(material: Material) -> str:
     return f"{material.name or 'sphere'} (R = {radius:g} m, rho = {density:g} kg/m^3)"
 
 
+def _pairs(sphere_a: Material, sphere_b: Material | None, ta: int, tb: int):
+    """(type i, type j, contact, its two materials) of every type pair: `* *` for one material."""
+    if sphere_b is None:
+        return [("*", "*", Contact.sphere_sphere(sphere_a, sphere_a), (sphere_a, sphere_a))]
+    return [
+        (ta, ta, Contact.sphere_sphere(sphere_a, sphere_a), (sphere_a, sphere_a)),
+        (tb, tb, Contact.sphere_sphere(sphere_b, sphere_b), (sphere_b, sphere_b)),
+        (min(ta, tb), max(ta, tb), Contact.sphere_sphere(sphere_a, sphere_b), (sphere_a, sphere_b)),
+    ]
+
+
+def _softener(model, youngs_modulus, velocity_range, limit_damping, wall: bool = False):
+    """(contact, its two materials) ↦ its `Softening` at `youngs_modulus` (every material's E), or
+    ↦ `None` where no softening is asked for. `wall`: the second material is a wall."""
+    if youngs_modulus is None:
+        if velocity_range is not None:
+            raise ValueError("`velocity_range` is only used with `youngs_modulus` (softening)")
+        return lambda contact, materials: None
+    if velocity_range is None:
+        raise ValueError(
+            "softening needs `velocity_range`: the (lowest, highest) impact velocity, m/s, over which "
+            "to keep e(v0) (the calibration data's range)"
+        )
+    modulus = scalar("youngs_modulus", youngs_modulus)
+
+    def one(contact: Contact, materials):
+        a, b = (softened(m, modulus) for m in materials)
+        return soften(
+            model,
+            contact,
+            Contact.sphere_wall(a, b) if wall else Contact.sphere_sphere(a, b),
+            velocity_range,
+            youngs_modulus=modulus,
+            limit_damping=limit_damping,
+        )
+
+    return one
+
+
 def _plugin_line(plugin) -> str:
     path = plugin_path() if plugin is None else os.fspath(plugin)
     return f"plugin load {path}"
@@ -146,6 +186,8 @@ def pair_commands(
     limit_damping: bool = False,
     types: tuple[int, int] = (1, 2),
     plugin: str | os.PathLike | None = None,
+    youngs_modulus: float | None = None,
+    velocity_range: tuple[float, float] | None = None,
 ) -> str:
     """The LAMMPS commands under which spheres collide as [`collide`][jaxcontact.collide] says.
 
@@ -176,6 +218,13 @@ def pair_commands(
     - `plugin`: the plugin library to name in `plugin load` (default:
         [`plugin_path`][jaxcontact.lammps.plugin_path]`()`, built on first use). Only used by
         plugin routes.
+    - `youngs_modulus`: a softened Young's modulus E (Pa) for every material, to afford a longer
+        time step. The damping is then re-calibrated at the softened contacts, each pair on its
+        own, so that e(v0) over `velocity_range` is kept (see
+        [`soften`][jaxcontact.lammps.soften]); a comment line per pair says what was softened and
+        what was kept. `None` (default): the materials' own moduli.
+    - `velocity_range`: (lowest, highest) impact velocity in m/s over which softening keeps e:
+        the calibration data's range. Needed with `youngs_modulus`.
 
     **Returns:**
 
@@ -185,28 +234,30 @@ def pair_commands(
     after `create_box`, e.g. through `include`.
 
     **Raises:** `ValueError` (one line) for a batched or traced model, exponents outside α > 0,
-    β ≥ 0, γ > 0, or a non-material; `LammpsNotInstalled` (an `ImportError`) when the plugin is
-    needed and LAMMPS is not installed.
+    β ≥ 0, γ > 0, or a non-material; `SofteningRefused` (a `ValueError`) where softening cannot
+    keep e within 1e-3; `LammpsNotInstalled` (an `ImportError`) when the plugin is needed and
+    LAMMPS is not installed.
     """
     sphere_a = _material("sphere_a", sphere_a)
     one = sphere_b is None
     sphere_b = sphere_a if one else _material("sphere_b", sphere_b)
     ta, tb = types
     if one:
-        pairs = [("*", "*", Contact.sphere_sphere(sphere_a, sphere_a))]
         lines = [f"# every atom type: {_label(sphere_a)}"]
     else:
         if not (isinstance(ta, int) and isinstance(tb, int) and ta > 0 and tb > 0 and ta != tb):
             raise ValueError(f"`types` must be two different positive integers, got {types!r}")
-        pairs = [
-            (ta, ta, Contact.sphere_sphere(sphere_a, sphere_a)),
-            (tb, tb, Contact.sphere_sphere(sphere_b, sphere_b)),
-            (min(ta, tb), max(ta, tb), Contact.sphere_sphere(sphere_a, sphere_b)),
-        ]
         lines = [f"# type {ta}: {_label(sphere_a)}; type {tb}: {_label(sphere_b)}"]
-    routes = [(i, j, route(model, contact, limit_damping)) for i, j, contact in pairs]
+    pairs = _pairs(sphere_a, None if one else sphere_b, ta, tb)
+    soft = _softener(model, youngs_modulus, velocity_range, limit_damping)
+    softenings = [soft(contact, materials) for *_, contact, materials in pairs]
+    routes = [
+        (i, j, route(model if f is None else f.model, contact if f is None else f.contact, limit_damping))
+        for (i, j, contact, _), f in zip(pairs, softenings, strict=True)
+    ]
     uses_plugin = routes[0][2].plugin
     lines.insert(0, f"# jaxcontact {type(model).__name__}, units si, frictionless normal contact")
+    lines += [f"#   {i} {j} {f.comment()}" for (i, j, *_), f in zip(pairs, softenings, strict=True) if f]
     lines.append("comm_modify vel yes  # contact forces need the ghost atoms' velocities")
     if uses_plugin:
         lines += [_plugin_line(plugin), "pair_style jc/powerlaw"]
@@ -229,6 +280,8 @@ def wall_commands(
     group: str = "all",
     fix_id: str = "jc_wall",
     plugin: str | os.PathLike | None = None,
+    youngs_modulus: float | None = None,
+    velocity_range: tuple[float, float] | None = None,
 ) -> str:
     """The LAMMPS fix of a flat wall against which spheres collide as [`collide`][jaxcontact.collide] says.
 
@@ -250,6 +303,10 @@ def wall_commands(
         [`pair_commands`][jaxcontact.lammps.pair_commands].
     - `group`, `fix_id`: the fix's group and ID.
     - `plugin`: as in [`pair_commands`][jaxcontact.lammps.pair_commands].
+    - `youngs_modulus`, `velocity_range`: softening, as in
+        [`pair_commands`][jaxcontact.lammps.pair_commands]: the sphere's and the wall's E both
+        become `youngs_modulus`, and the damping is re-calibrated for the softened sphere-wall
+        contact.
 
     **Returns:**
 
@@ -266,12 +323,19 @@ def wall_commands(
     ends = ["NULL" if x is None else number(scalar(n, x)) for n, x in (("lo", lo), ("hi", hi))]
     if lo is not None and hi is not None and not float(lo) < float(hi):
         raise ValueError(f"`lo` must be below `hi`, got lo={lo!r}, hi={hi!r}")
-    r = route(model, Contact.sphere_wall(sphere, wall), limit_damping=False)
+    contact = Contact.sphere_wall(sphere, wall)
+    soften_wall = _softener(model, youngs_modulus, velocity_range, limit_damping, wall=True)
+    softening = soften_wall(contact, (sphere, wall))
+    if softening is not None:
+        model, contact = softening.model, softening.contact
+    r = route(model, contact, limit_damping=False)
     wall_name = wall.name or "wall"
     lines = [
         f"# jaxcontact {type(model).__name__}, units si, frictionless normal contact",
         f"# {_label(sphere)} on a {wall_name} wall: {r.note}",
     ]
+    if softening is not None:
+        lines.append(f"# {softening.comment()}")
     limit = " limit_damping" if limit_damping else ""
     if r.plugin:
         lines += [
