@@ -187,6 +187,7 @@ print(json.dumps([out.restitution.tolist(), info.loaded, info.compiled]))
 """
 
 
+@pytest.mark.slow
 def test_the_master_path_is_kept_and_one_entry_serves_every_length_up_to_its_bucket(
     directory, monkeypatch, materials
 ):
