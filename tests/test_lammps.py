@@ -122,6 +122,38 @@ def test_lammps_collides_as_jaxcontact(name, geometry, materials, tmp_path):
     assert abs(t_c / float(ref.contact_time) - 1) < TOL
 
 
+@pytest.mark.parametrize("name", ["NonNewtonianDashpot", "Tsuji", "PowerLaw"])
+def test_spheres_of_any_size_share_a_type_on_the_plugin_route(name, materials, tmp_path):
+    """Polydisperse: the commands exported for one material, 4 mm SS spheres, serve spheres of
+    other sizes of it (here 2 mm on 6 mm, and a 1.5 mm one on a BR wall): the plugin takes Hertz's
+    K = 4/3 E* sqrt(R*) from each contact's own radii, and LAMMPS collides them as `collide` does
+    for that contact (m*, R* of the actual spheres). A `PowerLaw` with its own K keeps it."""
+    ss = materials["SS"]
+    small, big = (eqx.tree_at(lambda m: m.radius, ss, r) for r in (1e-3, 3e-3))
+    model = _models(ss, materials["BR"])[name]
+    cases = [
+        ("pair", jl.pair_commands(model, ss), jc.Contact.sphere_sphere(small, big), _spheres(small, big)),
+        (
+            "wall",
+            jl.wall_commands(model, ss, materials["BR"]),
+            jc.Contact.sphere_wall(eqx.tree_at(lambda m: m.radius, ss, 7.5e-4), materials["BR"]),
+            _spheres(eqx.tree_at(lambda m: m.radius, ss, 7.5e-4)),
+        ),
+    ]
+    for geometry, commands, contact, spheres in cases:
+        if name == "PowerLaw":
+            assert " hertz " not in commands
+            continue
+        assert " hertz " in commands and "per contact" in commands
+        ref = jc.collide(model, contact, V0, **TIGHT)
+        dt = jl.elastic_contact_time(model, contact, V0) / STEPS
+        path = tmp_path / f"in.{geometry}"
+        _input(path, commands, spheres, V0, dt, 1e-12)
+        e, t_c = _lammps(path, V0, dt, 1e-12)
+        assert abs(e - float(ref.restitution)) < TOL, (geometry, e, float(ref.restitution))
+        assert abs(t_c / float(ref.contact_time) - 1) < TOL
+
+
 def test_the_runner_agrees_with_collide(materials):
     a, b = materials["SS"], materials["BR"]
     model = jc.NonNewtonianDashpot(1.74e5, 1.48)

@@ -75,13 +75,12 @@ def test_the_commands_carry_the_softened_coefficients_and_say_so(lcs):
     model = jc.particle_wall_parameters()["LCS"].model()
     kw = dict(youngs_modulus=E_SOFT, velocity_range=RANGE, plugin=PLUGIN)
     text = jl.wall_commands(model, sphere, wall, **kw)
-    fix = next(line for line in text.splitlines() if line.startswith("fix "))
-    k, alpha, c, beta, gamma = (float(x) for x in fix.split()[4:9])
-    assert math.isclose(
-        k, 4 / 3 * float(soft_contact.modulus) * math.sqrt(float(soft_contact.radius)), rel_tol=1e-12
-    )
+    fix = next(line for line in text.splitlines() if line.startswith("fix ")).split()
+    assert fix[3:5] == ["jc/wall/powerlaw", "hertz"]  # the plugin takes K = 4/3 E* sqrt(R) from E*
+    modulus, c, beta, gamma = (float(x) for x in fix[5:9])
+    assert math.isclose(modulus, float(soft_contact.modulus), rel_tol=1e-12)
     assert math.isclose(c, _closed_form(model, contact, soft_contact), rel_tol=1e-6)
-    assert (alpha, beta) == (1.5, 1.0) and abs(gamma - float(model.n)) < 1e-6
+    assert beta == 1.0 and abs(gamma - float(model.n)) < 1e-6
     assert re.search(r"^# softened: E = 1e\+08 Pa .* kept: e\(v0\) over 0\.5-3 m/s within", text, re.M)
     # Pairs: each sphere/sphere contact softened on its own (E* = E/(2(1-ν²)) for like spheres).
     pair = jl.pair_commands(model, sphere, **kw)

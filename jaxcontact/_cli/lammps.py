@@ -80,8 +80,9 @@ def snippet(args) -> str:
         f"Contact: {described}.",
         f"Convention: {convention}.",
         "Frictionless, normal force only: add a tangential model yourself where the built-in route allows.",
-        "Coefficients that depend on the contact (Hertz's K = 4/3 E* sqrt(R*), Kuwabara-Kono's eta0) are",
-        "computed for these materials' radii and masses: give spheres of another size their own type.",
+        "Hertz's K = 4/3 E* sqrt(R*) is computed per contact from its own radii (spheres of any size of",
+        "these materials may share a type), except that Kuwabara-Kono's eta0 is computed for these",
+        "materials' radii and masses: with it, give spheres of another size their own type.",
     ]
     soft = dict(youngs_modulus=args.soften, velocity_range=args.velocities)
     if args.soften is not None and args.velocities:

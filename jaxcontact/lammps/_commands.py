@@ -88,7 +88,9 @@ def route(model, contact: Contact, limit_damping: bool) -> Route:
       k·√R* = K.
     - 3/2, 1/2, 1 with Hertz's K (Kuwabara-Kono): `hertz k η0 damping viscoelastic`,
       η0 = C/(m*·√R*) (1/(m s)); LAMMPS's viscoelastic damping is η0·m*·a·v = C·δ^{1/2}·v.
-    - anything else, and every `PowerLaw`: the plugin, `K α C β γ` as they are.
+    - anything else, and every `PowerLaw`: the plugin. With Hertz's spring (the non-Newtonian
+      dashpot, Tsuji, a `PowerLaw` without its own K) as `hertz E* C β γ`, from which the plugin
+      computes K = 4/3·E*·√R* for each contact's own radii; otherwise `K α C β γ` as they are.
 
     Each followed by a frictionless `tangential linear_nohistory 0 0`, and `limit_damping` when
     asked for.
@@ -103,10 +105,20 @@ def route(model, contact: Contact, limit_damping: bool) -> Route:
         builtin = None  # a Hertz-like spring that is not Hertz's
     limit = " limit_damping" if limit_damping else ""
     if builtin is None:
+        damping = f"C = {c:.6g} N m^-{beta:g} (m/s)^-{gamma:g}"
+        own = isinstance(model, PowerLaw) and model.stiffness_ is not None
+        if not own and alpha == 1.5 and math.isclose(k, hertz_k * math.sqrt(radius)):
+            # Hertz's K of each contact from its own radii: spheres of any size share a type.
+            return Route(
+                True,
+                f"hertz {number(modulus)} {number(c)} {number(beta)} {number(gamma)}{limit}",
+                f"K = 4/3 E* sqrt(R*) per contact, E* = {modulus:.6g} Pa (K = {k:.6g} N m^-1.5 at "
+                f"these radii), {damping}",
+            )
         return Route(
             True,
             f"{number(k)} {number(alpha)} {number(c)} {number(beta)} {number(gamma)}{limit}",
-            f"K = {k:.6g} N m^-{alpha:g}, C = {c:.6g} N m^-{beta:g} (m/s)^-{gamma:g}",
+            f"K = {k:.6g} N m^-{alpha:g}, {damping}",
         )
     normal, damping = builtin
     if normal == "hooke":
@@ -201,10 +213,12 @@ def pair_commands(
     inputs. The contact is frictionless (`tangential linear_nohistory 0 0` on the built-in route;
     the plugin has no tangential force).
 
-    Where K or C depends on the contact (Hertz's K = 4/3·E*·√R*, and Kuwabara-Kono's η0, which
-    also holds m*), it is computed for the materials' radii and masses: a LAMMPS sphere of another
-    size gets LAMMPS's own scaling on the built-in route (k·√(R*δ)·δ, η0·m*·√(R*δ)·v) and the same K
-    and C on the plugin's. Give each size its own type.
+    Polydisperse beds: on the plugin's route, Hertz's K = 4/3·E*·√R* is computed by the plugin
+    for each contact's own radii and C is constant, as in jaxcontact's models, so spheres of any
+    size share a type. On the built-in route LAMMPS scales Hertz's spring the same way
+    (k·√(R*δ)·δ), but Kuwabara-Kono's η0 is computed for the materials' radii and masses and
+    LAMMPS scales the damping as η0·m*·√(R*δ)·v, which for other sizes is not jaxcontact's
+    constant C: give such spheres their own type.
 
     **Arguments:**
 

@@ -14,12 +14,15 @@
    Syntax (units si):
 
      fix ID group jc/wall/powerlaw K alpha C beta gamma wallstyle lo hi [limit_damping]
+     fix ID group jc/wall/powerlaw hertz Estar C beta gamma wallstyle lo hi [limit_damping]
 
    wallstyle = xplane, yplane or zplane; lo, hi = the positions (m) of the lower and upper flat
    walls normal to that axis, or NULL for none. A sphere of the group of radius R at distance d
    from a wall overlaps it by delta = R - d > 0 and feels the normal force
    F = K delta^alpha + C delta^beta sign(v)|v|^gamma away from the wall (v = d(delta)/dt, m/s):
-   K in N m^-alpha, C in N m^-beta (m/s)^-gamma. limit_damping clips F at 0 where it would
+   K in N m^-alpha, C in N m^-beta (m/s)^-gamma. With `hertz Estar`, K is Hertz's
+   4/3 Estar sqrt(R) for each sphere's own radius R (Estar in Pa, alpha = 3/2), so that spheres of
+   any size share the fix. limit_damping clips F at 0 where it would
    attract. The walls do not move; there is no tangential force and no contact history.
 */
 
@@ -45,8 +48,13 @@ FixJCWallPowerLaw::FixJCWallPowerLaw(LAMMPS *lmp, int narg, char **arg) : Fix(lm
                "gamma xplane|yplane|zplane lo hi [limit_damping]");
   dynamic_group_allow = 1;
 
-  law.K = utils::numeric(FLERR, arg[3], false, lmp);
-  law.alpha = utils::numeric(FLERR, arg[4], false, lmp);
+  if (strcmp(arg[3], "hertz") == 0) {
+    law.hertz_modulus = utils::numeric(FLERR, arg[4], false, lmp);
+    law.alpha = 1.5;
+  } else {
+    law.K = utils::numeric(FLERR, arg[3], false, lmp);
+    law.alpha = utils::numeric(FLERR, arg[4], false, lmp);
+  }
   law.C = utils::numeric(FLERR, arg[5], false, lmp);
   law.beta = utils::numeric(FLERR, arg[6], false, lmp);
   law.gamma = utils::numeric(FLERR, arg[7], false, lmp);
@@ -123,11 +131,11 @@ void FixJCWallPowerLaw::post_force(int /*vflag*/)
     if (!(mask[i] & groupbit)) continue;
     if (has_lo) {
       const double delta = radius[i] - (x[i][dim] - lo);
-      if (delta > 0.0) f[i][dim] += JaxContact::normal_force(law, delta, -v[i][dim]);
+      if (delta > 0.0) f[i][dim] += JaxContact::normal_force(law, radius[i], delta, -v[i][dim]);
     }
     if (has_hi) {
       const double delta = radius[i] - (hi - x[i][dim]);
-      if (delta > 0.0) f[i][dim] -= JaxContact::normal_force(law, delta, v[i][dim]);
+      if (delta > 0.0) f[i][dim] -= JaxContact::normal_force(law, radius[i], delta, v[i][dim]);
     }
   }
 }

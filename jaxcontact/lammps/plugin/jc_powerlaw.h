@@ -27,9 +27,12 @@ namespace JaxContact {
 
 // The coefficients of F = K delta^alpha + C delta^beta sign(v) |v|^gamma (repulsive positive),
 // in SI units under `units si`: K in N m^-alpha, C in N m^-beta (m/s)^-gamma, exponents
-// dimensionless. limit_damping clips F at 0 where it would attract.
+// dimensionless. Where hertz_modulus E* (Pa) is > 0, K is Hertz's 4/3 E* sqrt(R*) of each contact,
+// from its own effective radius R* (m), and alpha = 3/2: spheres of any size then share a type.
+// limit_damping clips F at 0 where it would attract.
 struct PowerLaw {
   double K = 0.0, alpha = 1.5, C = 0.0, beta = 1.0, gamma = 1.0;
+  double hertz_modulus = 0.0;
   int limit_damping = 0;
 };
 
@@ -46,11 +49,18 @@ inline double power(double x, double p)
   return std::pow(x, p);
 }
 
-// The normal force (N, repulsive positive) at overlap delta > 0 (m) and overlap rate
-// rate = d(delta)/dt (m/s, positive while the bodies approach). sign(v)|v|^gamma is 0 at v = 0.
-inline double normal_force(const PowerLaw &c, double delta, double rate)
+// K (N m^-alpha) of a contact of effective radius reff (m): the constant K, or Hertz's.
+inline double stiffness(const PowerLaw &c, double reff)
 {
-  double f = c.K * power(delta, c.alpha);
+  return c.hertz_modulus > 0.0 ? 4.0 / 3.0 * c.hertz_modulus * std::sqrt(reff) : c.K;
+}
+
+// The normal force (N, repulsive positive) at overlap delta > 0 (m) and overlap rate
+// rate = d(delta)/dt (m/s, positive while the bodies approach), for a contact of effective
+// radius reff (m). sign(v)|v|^gamma is 0 at v = 0.
+inline double normal_force(const PowerLaw &c, double reff, double delta, double rate)
+{
+  double f = stiffness(c, reff) * power(delta, c.alpha);
   if (c.C != 0.0 && rate != 0.0) {
     const double damp = c.C * power(delta, c.beta) * power(std::fabs(rate), c.gamma);
     f += rate > 0.0 ? damp : -damp;
@@ -62,7 +72,12 @@ inline double normal_force(const PowerLaw &c, double delta, double rate)
 // An empty string if the coefficients are valid, else what is wrong with them.
 inline std::string check(const PowerLaw &c)
 {
-  if (!(c.K > 0.0 && std::isfinite(c.K))) return "K must be a finite number > 0";
+  if (c.hertz_modulus != 0.0) {
+    if (!(c.hertz_modulus > 0.0 && std::isfinite(c.hertz_modulus)))
+      return "the Hertz modulus E* must be a finite number > 0";
+    if (c.alpha != 1.5) return "a Hertz spring has alpha = 1.5";
+  } else if (!(c.K > 0.0 && std::isfinite(c.K)))
+    return "K must be a finite number > 0";
   if (!(c.alpha > 0.0 && std::isfinite(c.alpha))) return "alpha must be a finite number > 0";
   if (!(c.C >= 0.0 && std::isfinite(c.C))) return "C must be a finite number >= 0";
   if (!(c.beta >= 0.0 && std::isfinite(c.beta))) return "beta must be a finite number >= 0";

@@ -15,12 +15,15 @@
 
      pair_style jc/powerlaw
      pair_coeff I J K alpha C beta gamma [limit_damping] [cutoff Rc]
+     pair_coeff I J hertz Estar C beta gamma [limit_damping] [cutoff Rc]
 
    The normal force between two spheres i, j of radii Ri, Rj at centre distance r < Ri + Rj is
    F = K delta^alpha + C delta^beta sign(v)|v|^gamma along the line of centres, repulsive
    positive, with the overlap delta = Ri + Rj - r (m) and its rate v = d(delta)/dt (m/s). K is in
-   N m^-alpha and C in N m^-beta (m/s)^-gamma, constant per type pair (no dependence on the radii:
-   jaxcontact computes them for the radii of the types' materials). limit_damping clips F at 0
+   N m^-alpha and C in N m^-beta (m/s)^-gamma, constant per type pair. With `hertz Estar`, K is
+   instead Hertz's 4/3 Estar sqrt(R*) of each contact, R* = Ri Rj / (Ri + Rj) (Estar in Pa,
+   alpha = 3/2), so that spheres of any size share a type (a polydisperse bed); C stays constant,
+   as in jaxcontact's models. limit_damping clips F at 0
    where it would attract. There is no tangential force, no torque and no contact history. Every
    type pair needs its own pair_coeff (no mixing). The neighbour cutoff of a type pair is the sum
    of the two types' largest radii (those present, and those fix pour or fix deposit will insert),
@@ -135,7 +138,8 @@ void PairJCPowerLaw::compute(int eflag, int vflag)
       // d(delta)/dt = -dr/dt = -(v_i - v_j).n
       const double rate =
           -((v[i][0] - v[j][0]) * nx + (v[i][1] - v[j][1]) * ny + (v[i][2] - v[j][2]) * nz);
-      const double fn = JaxContact::normal_force(coeffs[itype][type[j]], delta, rate);
+      const double reff = radius[i] * radius[j] / radsum;
+      const double fn = JaxContact::normal_force(coeffs[itype][type[j]], reff, delta, rate);
 
       const double fx = fn * nx, fy = fn * ny, fz = fn * nz;
       f[i][0] += fx;
@@ -167,7 +171,7 @@ void PairJCPowerLaw::coeff(int narg, char **arg)
   if (narg < 7)
     error->all(FLERR,
                "Incorrect args for pair coefficients: pair_coeff I J K alpha C beta gamma "
-               "[limit_damping] [cutoff Rc]");
+               "[limit_damping] [cutoff Rc], or pair_coeff I J hertz Estar C beta gamma ...");
   if (!allocated) allocate();
 
   int ilo, ihi, jlo, jhi;
@@ -175,8 +179,13 @@ void PairJCPowerLaw::coeff(int narg, char **arg)
   utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
 
   JaxContact::PowerLaw law;
-  law.K = utils::numeric(FLERR, arg[2], false, lmp);
-  law.alpha = utils::numeric(FLERR, arg[3], false, lmp);
+  if (strcmp(arg[2], "hertz") == 0) {
+    law.hertz_modulus = utils::numeric(FLERR, arg[3], false, lmp);
+    law.alpha = 1.5;
+  } else {
+    law.K = utils::numeric(FLERR, arg[2], false, lmp);
+    law.alpha = utils::numeric(FLERR, arg[3], false, lmp);
+  }
   law.C = utils::numeric(FLERR, arg[4], false, lmp);
   law.beta = utils::numeric(FLERR, arg[5], false, lmp);
   law.gamma = utils::numeric(FLERR, arg[6], false, lmp);
