@@ -115,6 +115,7 @@ def test_restitution_falls_strictly_with_lambda_on_every_column():
         assert np.all(step[1.0 - e[1:] > 1e-9] < 0), name
 
 
+@pytest.mark.slow  # (40 s: in make test, out of the 3-minute test-fast)
 def test_gradients_match_the_ode_path(table3):
     """∂e/∂(ln μ, n) of the master path against the ODE path's exact forward derivatives (issue
     8), within 1e-6: on the SS sphere's Table 3 model, and at n = 0.7 and 2.8 on a light one;
