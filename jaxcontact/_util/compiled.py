@@ -58,6 +58,7 @@ from .files import user_cache_dir, write_atomic
 _MAGIC = b"jaxcontact-executable 1\n"
 _SUFFIX = ".jxc"
 _MEMORY: dict = {}
+_STATIC_TEXT: dict = {}
 _LOCK = threading.Lock()
 # What this process did: executables loaded from disk, compiled, written, and entries refused.
 _COUNTS = {"loaded": 0, "compiled": 0, "stored": 0, "refused": 0}
@@ -106,9 +107,22 @@ def _key(name: str, dynamic, static) -> tuple[str, bool]:
     """(The key text, whether it may go to disk) of the entry point `name` at the array
     arguments `dynamic` (a pytree) and the static arguments `static`."""
     shapes = [(tuple(x.shape), str(x.dtype)) for x in jax.tree.leaves(dynamic)]
-    static_text = f"{jax.tree.structure(dynamic)}|{static!r}"
+    static_text = _static_text(jax.tree.structure(dynamic), static)
     text = json.dumps({"name": name, "env": _environment(), "shapes": shapes, "static": static_text})
     return text, " at 0x" not in static_text
+
+
+def _static_text(structure, static) -> str:
+    """The text of the static arguments in the key, worked out once per distinct value (by hash and
+    equality, as `jax.jit` tells static arguments apart): `repr` of a large static part (a master
+    table's grids) takes 20 ms, as long as the whole call on the master path."""
+    try:
+        return _STATIC_TEXT[structure, static]
+    except KeyError:
+        text = _STATIC_TEXT[structure, static] = f"{structure}|{static!r}"
+        return text
+    except TypeError:  # unhashable static values: nothing to remember them by
+        return f"{structure}|{static!r}"
 
 
 def _path(directory: pathlib.Path, key: str) -> pathlib.Path:

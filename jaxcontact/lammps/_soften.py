@@ -11,7 +11,7 @@ from .._collide import collide
 from .._inference.calibrate import calibrate, starting_model
 from .._physics.contact import Contact
 from .._physics.materials import Material
-from .._physics.models import AbstractForceModel, Hertz, LinearSpringDashpot, PowerLaw
+from .._physics.models import AbstractForceModel, LinearSpringDashpot, PowerLaw
 
 TOLERANCE = 1e-3
 """The largest change of e over the velocity range that softening may cause (dimensionless)."""
@@ -143,7 +143,7 @@ def soften(
     check_v = np.geomspace(lo, hi, CHECK_POINTS)
     fields = ("restitution", "restitution_no_attraction") if limit_damping else ("restitution",)
     before = collide(model, contact, check_v)
-    if isinstance(model, Hertz) or float(np.asarray(model.damping_coefficient(contact))) == 0.0:
+    if float(np.asarray(model.damping_coefficient(contact))) == 0.0:
         new = model  # no damping: e = 1 whatever the stiffness
     else:
         target = np.asarray(collide(model, contact, fit_v).restitution)
