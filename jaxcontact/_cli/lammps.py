@@ -5,7 +5,7 @@ import pathlib
 import sys
 
 from .._util.files import write_atomic
-from ..lammps import LammpsNotInstalled, pair_commands, PluginBuildError, wall_commands
+from ..lammps import Friction, LammpsNotInstalled, pair_commands, PluginBuildError, wall_commands
 from .common import add_contact_arguments, bodies, command_line, model as model_from_args, MODELS
 
 PLANES = ("xplane", "yplane", "zplane")
@@ -55,6 +55,27 @@ def add_parser(subparsers) -> None:
         metavar=("LO", "HI"),
         help="with --soften: the impact velocities (m/s) over which to keep e, e.g. your data's range",
     )
+    p.add_argument(
+        "--friction",
+        type=float,
+        metavar="MU",
+        help="Coulomb friction MU with Mindlin's tangential spring (8 G* from the materials) beside the "
+        "normal force; default: frictionless",
+    )
+    p.add_argument(
+        "--tangential-damping",
+        type=float,
+        default=0.0,
+        metavar="XT",
+        help="with --friction: the tangential dashpot, XT times the normal one (default 0)",
+    )
+    p.add_argument(
+        "--rolling",
+        type=float,
+        nargs=3,
+        metavar=("MUR", "KR", "GR"),
+        help="with --friction: rolling resistance MUR with a spring KR (N/m) and a dashpot GR (N s/m)",
+    )
     p.add_argument("--out", required=True, help="the snippet to write, e.g. in.contact")
     p.set_defaults(func=run)
 
@@ -79,12 +100,12 @@ def snippet(args) -> str:
         f"Model: {source}.",
         f"Contact: {described}.",
         f"Convention: {convention}.",
-        "Frictionless, normal force only: add a tangential model yourself where the built-in route allows.",
+        _friction_line(args),
         "Hertz's K = 4/3 E* sqrt(R*) is computed per contact from its own radii (spheres of any size of",
         "these materials may share a type), except that Kuwabara-Kono's eta0 is computed for these",
         "materials' radii and masses: with it, give spheres of another size their own type.",
     ]
-    soft = dict(youngs_modulus=args.soften, velocity_range=args.velocities)
+    soft = dict(youngs_modulus=args.soften, velocity_range=args.velocities, friction=_friction(args))
     if args.soften is not None and args.velocities:
         head.append(
             f"Softened: every material's E = {args.soften:g} Pa; damping re-calibrated so that e(v0) over "
@@ -105,6 +126,29 @@ def snippet(args) -> str:
         if args.model == "nonnewtonian" and args.mu is None:
             head.append("Table 3 holds particle/wall parameters: the sphere/sphere contacts use them too.")
     return "".join(f"# {line}\n" for line in head) + body
+
+
+def _friction(args) -> Friction | None:
+    """The `Friction` of --friction, --tangential-damping and --rolling (`ValueError` for bad ones)."""
+    if args.friction is None:
+        if args.rolling is not None or args.tangential_damping:
+            raise ValueError("--rolling and --tangential-damping need --friction MU")
+        return None
+    rolling = {}
+    if args.rolling is not None:
+        rolling = dict(zip(("rolling_mu", "rolling_stiffness", "rolling_damping"), args.rolling, strict=True))
+    return Friction(mu=args.friction, damping=args.tangential_damping, **rolling)
+
+
+def _friction_line(args) -> str:
+    if args.friction is None:
+        return (
+            "Frictionless, normal force only (--friction MU adds Coulomb friction and a tangential spring)."
+        )
+    return (
+        f"Friction: Coulomb mu = {args.friction:g} with Mindlin's tangential spring (ASSUMED: your value, "
+        "not calibrated here); the Coulomb limit sees the whole normal force."
+    )
 
 
 def run(args) -> int:

@@ -18,6 +18,7 @@ the GPL-2.0, as LAMMPS is; the rest of jaxcontact is MIT-licensed.
 """
 
 from ._commands import pair_commands as pair_commands, wall_commands as wall_commands
+from ._friction import Friction as Friction, mindlin_stiffness as mindlin_stiffness
 from ._install import lammps_instance as lammps_instance, LammpsNotInstalled as LammpsNotInstalled
 from ._plugin import plugin_path as plugin_path, PluginBuildError as PluginBuildError
 from ._run import (
@@ -30,9 +31,11 @@ from ._soften import soften as soften, Softening as Softening, SofteningRefused 
 __all__ = [
     "collision",
     "elastic_contact_time",
+    "Friction",
     "LammpsCollision",
     "LammpsNotInstalled",
     "lammps_instance",
+    "mindlin_stiffness",
     "pair_commands",
     "plugin_path",
     "PluginBuildError",

@@ -12,6 +12,7 @@ from .._physics.contact import Contact
 from .._physics.materials import Material
 from .._physics.models import AbstractForceModel, PowerLaw
 from .._util.validation import is_concrete
+from ._friction import Friction
 from ._plugin import plugin_path
 from ._soften import soften, softened
 
@@ -78,7 +79,7 @@ def power_law(model: AbstractForceModel, contact: Contact) -> tuple[float, float
     return k, alpha, c, beta, gamma
 
 
-def route(model, contact: Contact, limit_damping: bool) -> Route:
+def route(model, contact: Contact, limit_damping: bool, friction: str = "") -> Route:
     """How `model` at `contact` is expressed in LAMMPS (see the table in the docs):
 
     - α, β, γ = 1, 0, 1 (linear spring-dashpot): `hooke k damp damping velocity`, k = K (N/m),
@@ -92,8 +93,9 @@ def route(model, contact: Contact, limit_damping: bool) -> Route:
       dashpot, Tsuji, a `PowerLaw` without its own K) as `hertz E* C β γ`, from which the plugin
       computes K = 4/3·E*·√R* for each contact's own radii; otherwise `K α C β γ` as they are.
 
-    Each followed by a frictionless `tangential linear_nohistory 0 0`, and `limit_damping` when
-    asked for.
+    Each followed by the `friction` keywords (`tangential ... rolling ...`, see
+    [`Friction`][jaxcontact.lammps.Friction]; where empty, the built-in route's frictionless
+    `tangential linear_nohistory 0 0`), and `limit_damping` when asked for.
     """
     if not isinstance(model, AbstractForceModel):
         raise ValueError(f"`model` must be a jaxcontact force model, got {type(model).__name__}")
@@ -105,6 +107,7 @@ def route(model, contact: Contact, limit_damping: bool) -> Route:
         builtin = None  # a Hertz-like spring that is not Hertz's
     limit = " limit_damping" if limit_damping else ""
     if builtin is None:
+        limit = f" {friction}{limit}" if friction else limit
         damping = f"C = {c:.6g} N m^-{beta:g} (m/s)^-{gamma:g}"
         own = isinstance(model, PowerLaw) and model.stiffness_ is not None
         if not own and alpha == 1.5 and math.isclose(k, hertz_k * math.sqrt(radius)):
@@ -129,7 +132,7 @@ def route(model, contact: Contact, limit_damping: bool) -> Route:
     else:
         spring, damp = hertz_k, c / (mass * math.sqrt(radius))
         note = f"k = 4/3 E* = {hertz_k:.6g} Pa, damp = C/(m* sqrt(R*)) = {damp:.6g} 1/(m s)"
-    words = f"{normal} {number(spring)} {number(damp)} damping {damping} {FRICTIONLESS}{limit}"
+    words = f"{normal} {number(spring)} {number(damp)} damping {damping} {friction or FRICTIONLESS}{limit}"
     return Route(False, words, note)
 
 
@@ -185,6 +188,27 @@ def _softener(model, youngs_modulus, velocity_range, limit_damping, wall: bool =
     return one
 
 
+def _friction(friction) -> Friction | None:
+    if friction is not None and not isinstance(friction, Friction):
+        raise ValueError(
+            f"`friction` must be a jaxcontact.lammps.Friction or None, got {type(friction).__name__}"
+        )
+    return friction
+
+
+def _friction_words(friction: Friction | None, materials, youngs_modulus) -> str:
+    """The friction keywords of a contact of `materials` (softened to `youngs_modulus` if given)."""
+    if friction is None:
+        return ""
+    if youngs_modulus is not None:
+        materials = [softened(m, scalar("youngs_modulus", youngs_modulus)) for m in materials]
+    return friction.words(*materials)
+
+
+def _kind(friction: Friction | None) -> str:
+    return "frictionless normal contact" if friction is None else f"normal contact with {friction.describe()}"
+
+
 def _plugin_line(plugin) -> str:
     path = plugin_path() if plugin is None else os.fspath(plugin)
     return f"plugin load {path}"
@@ -200,6 +224,7 @@ def pair_commands(
     plugin: str | os.PathLike | None = None,
     youngs_modulus: float | None = None,
     velocity_range: tuple[float, float] | None = None,
+    friction: Friction | None = None,
 ) -> str:
     """The LAMMPS commands under which spheres collide as [`collide`][jaxcontact.collide] says.
 
@@ -211,7 +236,7 @@ def pair_commands(
     through the jaxcontact plugin's `pair_style jc/powerlaw` (see
     [`plugin_path`][jaxcontact.lammps.plugin_path]), never through LAMMPS's restitution-based
     inputs. The contact is frictionless (`tangential linear_nohistory 0 0` on the built-in route;
-    the plugin has no tangential force).
+    no tangential force in the plugin) unless `friction` is given.
 
     Polydisperse beds: on the plugin's route, Hertz's K = 4/3·E*·√R* is computed by the plugin
     for each contact's own radii and C is constant, as in jaxcontact's models, so spheres of any
@@ -239,11 +264,15 @@ def pair_commands(
         what was kept. `None` (default): the materials' own moduli.
     - `velocity_range`: (lowest, highest) impact velocity in m/s over which softening keeps e:
         the calibration data's range. Needed with `youngs_modulus`.
+    - `friction`: a [`Friction`][jaxcontact.lammps.Friction] (sliding friction, a tangential
+        spring, rolling resistance) for every pair; Mindlin's stiffness, where not given, from
+        each pair's two (softened) materials. `None` (default): frictionless.
 
     **Returns:**
 
     The commands, one per line, with `#` comments saying what was converted how: `comm_modify
-    vel yes` (both styles need the ghost atoms' velocities), `plugin load` where needed,
+    vel yes` (both styles need the ghost atoms' velocities), `newton off on` where the plugin
+    keeps friction histories (each rank its own atoms'), `plugin load` where needed,
     `pair_style` and the `pair_coeff` lines. Use them under `units si` with `atom_style sphere`,
     after `create_box`, e.g. through `include`.
 
@@ -262,17 +291,29 @@ def pair_commands(
         if not (isinstance(ta, int) and isinstance(tb, int) and ta > 0 and tb > 0 and ta != tb):
             raise ValueError(f"`types` must be two different positive integers, got {types!r}")
         lines = [f"# type {ta}: {_label(sphere_a)}; type {tb}: {_label(sphere_b)}"]
+    friction = _friction(friction)
     pairs = _pairs(sphere_a, None if one else sphere_b, ta, tb)
     soft = _softener(model, youngs_modulus, velocity_range, limit_damping)
     softenings = [soft(contact, materials) for *_, contact, materials in pairs]
     routes = [
-        (i, j, route(model if f is None else f.model, contact if f is None else f.contact, limit_damping))
-        for (i, j, contact, _), f in zip(pairs, softenings, strict=True)
+        (
+            i,
+            j,
+            route(
+                model if f is None else f.model,
+                contact if f is None else f.contact,
+                limit_damping,
+                _friction_words(friction, materials, youngs_modulus),
+            ),
+        )
+        for (i, j, contact, materials), f in zip(pairs, softenings, strict=True)
     ]
     uses_plugin = routes[0][2].plugin
-    lines.insert(0, f"# jaxcontact {type(model).__name__}, units si, frictionless normal contact")
+    lines.insert(0, f"# jaxcontact {type(model).__name__}, units si, {_kind(friction)}")
     lines += [f"#   {i} {j} {f.comment()}" for (i, j, *_), f in zip(pairs, softenings, strict=True) if f]
     lines.append("comm_modify vel yes  # contact forces need the ghost atoms' velocities")
+    if uses_plugin and friction is not None:
+        lines.append("newton off on  # jc/powerlaw's friction: each rank keeps its own atoms' histories")
     if uses_plugin:
         lines += [_plugin_line(plugin), "pair_style jc/powerlaw"]
     else:
@@ -296,15 +337,19 @@ def wall_commands(
     plugin: str | os.PathLike | None = None,
     youngs_modulus: float | None = None,
     velocity_range: tuple[float, float] | None = None,
+    friction: Friction | None = None,
+    region: str | None = None,
 ) -> str:
-    """The LAMMPS fix of a flat wall against which spheres collide as [`collide`][jaxcontact.collide] says.
+    """The LAMMPS fix of a wall against which spheres collide as [`collide`][jaxcontact.collide] says.
 
     A sphere of material `sphere` then hits the wall as `jc.collide(model,
     jc.Contact.sphere_wall(sphere, wall), v0)` does. Built-in routes use `fix wall/gran
     granular` with explicit coefficients, so the wall's own E and ν enter E* (LAMMPS's
     `hertz/material` would treat the wall as the sphere's material); the others the plugin's
     `fix jc/wall/powerlaw`. K and C are computed for the sphere's radius and mass (see
-    [`pair_commands`][jaxcontact.lammps.pair_commands]).
+    [`pair_commands`][jaxcontact.lammps.pair_commands]). With `region`, the walls are a LAMMPS
+    region's surface (a hopper, a funnel: `fix wall/gran/region granular` or the plugin's
+    `fix jc/wall/region`) instead of flat planes.
 
     **Arguments:**
 
@@ -321,15 +366,52 @@ def wall_commands(
         [`pair_commands`][jaxcontact.lammps.pair_commands]: the sphere's and the wall's E both
         become `youngs_modulus`, and the damping is re-calibrated for the softened sphere-wall
         contact.
+    - `friction`: a [`Friction`][jaxcontact.lammps.Friction] for the sphere-wall contact
+        (Mindlin's stiffness, where not given, from the sphere's and the wall's materials), or
+        `None` (default): frictionless. The torques' lever arm is the sphere's radius, as in
+        LAMMPS's `fix wall/gran`.
+    - `region`: the ID of a LAMMPS region (defined before these commands) whose surface is the
+        wall; `plane`, `lo` and `hi` are then not used. The region must not move.
 
     **Returns:**
 
     The commands (`plugin load` where needed, and the `fix` line), with `#` comments.
 
     **Raises:** `ValueError` (one line) as [`pair_commands`][jaxcontact.lammps.pair_commands] does, and for a
-    bad `plane`, `lo`, `hi`; `LammpsNotInstalled` when the plugin is needed and LAMMPS is missing.
+    bad `plane`, `lo`, `hi`, `region`; `LammpsNotInstalled` when the plugin is needed and LAMMPS is missing.
     """
     sphere, wall = _material("sphere", sphere), _material("wall", wall)
+    friction = _friction(friction)
+    geometry = _wall_geometry(plane, lo, hi, region)
+    contact = Contact.sphere_wall(sphere, wall)
+    soften_wall = _softener(model, youngs_modulus, velocity_range, limit_damping, wall=True)
+    softening = soften_wall(contact, (sphere, wall))
+    if softening is not None:
+        model, contact = softening.model, softening.contact
+    r = route(model, contact, False, _friction_words(friction, (sphere, wall), youngs_modulus))
+    wall_name = wall.name or "wall"
+    lines = [
+        f"# jaxcontact {type(model).__name__}, units si, {_kind(friction)}",
+        f"# {_label(sphere)} on a {wall_name} wall: {r.note}",
+    ]
+    if softening is not None:
+        lines.append(f"# {softening.comment()}")
+    limit = " limit_damping" if limit_damping else ""
+    if r.plugin:
+        style = "jc/wall/powerlaw" if region is None else "jc/wall/region"
+        lines += [_plugin_line(plugin), f"fix {fix_id} {group} {style} {r.words} {geometry}{limit}"]
+    else:
+        style = "wall/gran" if region is None else "wall/gran/region"
+        lines.append(f"fix {fix_id} {group} {style} granular {r.words}{limit} {geometry}")
+    return "\n".join(lines) + "\n"
+
+
+def _wall_geometry(plane, lo, hi, region) -> str:
+    """The fix's wall words: `region ID`, or `plane lo hi`; `ValueError` (one line) for bad ones."""
+    if region is not None:
+        if not (isinstance(region, str) and region and region.replace("_", "").isalnum()):
+            raise ValueError(f"`region` must be a LAMMPS region ID (letters, digits, _), got {region!r}")
+        return f"region {region}"
     if plane not in PLANES:
         raise ValueError(f"`plane` must be one of {', '.join(PLANES)}, got {plane!r}")
     if lo is None and hi is None:
@@ -337,25 +419,4 @@ def wall_commands(
     ends = ["NULL" if x is None else number(scalar(n, x)) for n, x in (("lo", lo), ("hi", hi))]
     if lo is not None and hi is not None and not float(lo) < float(hi):
         raise ValueError(f"`lo` must be below `hi`, got lo={lo!r}, hi={hi!r}")
-    contact = Contact.sphere_wall(sphere, wall)
-    soften_wall = _softener(model, youngs_modulus, velocity_range, limit_damping, wall=True)
-    softening = soften_wall(contact, (sphere, wall))
-    if softening is not None:
-        model, contact = softening.model, softening.contact
-    r = route(model, contact, limit_damping=False)
-    wall_name = wall.name or "wall"
-    lines = [
-        f"# jaxcontact {type(model).__name__}, units si, frictionless normal contact",
-        f"# {_label(sphere)} on a {wall_name} wall: {r.note}",
-    ]
-    if softening is not None:
-        lines.append(f"# {softening.comment()}")
-    limit = " limit_damping" if limit_damping else ""
-    if r.plugin:
-        lines += [
-            _plugin_line(plugin),
-            f"fix {fix_id} {group} jc/wall/powerlaw {r.words} {plane} {' '.join(ends)}{limit}",
-        ]
-    else:
-        lines.append(f"fix {fix_id} {group} wall/gran granular {r.words}{limit} {plane} {' '.join(ends)}")
-    return "\n".join(lines) + "\n"
+    return f"{plane} {' '.join(ends)}"

@@ -13,9 +13,11 @@ import tempfile
 from .._util.files import user_cache_dir, write_atomic
 from ._install import installation
 
-SOURCES = ("jc_powerlaw.h", "pair_jc_powerlaw.h", "pair_jc_powerlaw.cpp", "fix_jc_wall_powerlaw.h",
-           "fix_jc_wall_powerlaw.cpp", "jcplugin.cpp")  # fmt: skip
-COMPILED = ("pair_jc_powerlaw.cpp", "fix_jc_wall_powerlaw.cpp", "jcplugin.cpp")
+SOURCES = ("jc_powerlaw.h", "jc_friction.h", "pair_jc_powerlaw.h", "pair_jc_powerlaw.cpp",
+           "fix_jc_history.h", "fix_jc_history.cpp", "fix_jc_wall.h", "fix_jc_wall.cpp",
+           "fix_jc_wall_powerlaw.h", "fix_jc_wall_powerlaw.cpp", "fix_jc_wall_region.h",
+           "fix_jc_wall_region.cpp", "jcplugin.cpp")  # fmt: skip
+COMPILED = tuple(name for name in SOURCES if name.endswith(".cpp"))
 LIBRARY = "jcplugin.so"
 
 

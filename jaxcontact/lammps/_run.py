@@ -78,12 +78,12 @@ def _geometry(sphere_a, sphere_b, wall, v0, overlap) -> list[str]:
     ]
 
 
-def _input(model, sphere_a, sphere_b, wall, v0, limit_damping, dt, steps, overlap) -> str:
+def _input(model, sphere_a, sphere_b, wall, v0, limit_damping, dt, steps, overlap, friction) -> str:
     atoms = _geometry(sphere_a, sphere_b, wall, v0, overlap)
     if wall is None:
-        contact = pair_commands(model, sphere_a, sphere_b, limit_damping=limit_damping)
+        contact = pair_commands(model, sphere_a, sphere_b, limit_damping=limit_damping, friction=friction)
     else:
-        contact = wall_commands(model, sphere_a, wall, lo=0.0, limit_damping=limit_damping)
+        contact = wall_commands(model, sphere_a, wall, lo=0.0, limit_damping=limit_damping, friction=friction)
     skin = 0.1 * scalar("radius", sphere_a.radius)
     lines = [
         "units si",
@@ -132,6 +132,7 @@ def collision(
     wall: Material | None = None,
     v0: float = 1.0,
     steps_per_contact: int = 100_000,
+    friction=None,
 ) -> LammpsCollision:
     """Run one head-on collision in LAMMPS (in this process) from the exported commands.
 
@@ -157,6 +158,8 @@ def collision(
         `sphere_b` defaults to `sphere_a`; give `wall` instead for a sphere-on-wall collision.
     - `v0`: the impact (approach) velocity, m/s.
     - `steps_per_contact`: time steps per elastic contact time (≥ 100).
+    - `friction`: a [`Friction`][jaxcontact.lammps.Friction] to export with the normal force
+        (head-on, it must change nothing), or `None`.
 
     **Returns:** a [`LammpsCollision`][jaxcontact.lammps.LammpsCollision] (restitution, the one
     under `limit_damping`, contact times in s).
@@ -181,7 +184,9 @@ def collision(
     overlap = INITIAL_OVERLAP * (scalar("mass", contact.mass) * v0**2 / k) ** (1.0 / (1.0 + alpha))
     runs = []
     for limit in (False, True):
-        text = _input(model, sphere_a, sphere_b, wall, v0, limit, dt, 50 * steps_per_contact, overlap)
+        text = _input(
+            model, sphere_a, sphere_b, wall, v0, limit, dt, 50 * steps_per_contact, overlap, friction
+        )
         runs.append((text, *_run_once(text, wall, v0, dt, overlap)))
     (text, e, t_c, steps), (_, e_limited, t_limited, _) = runs
     return LammpsCollision(e, e_limited, t_c, t_limited, dt, steps, text)

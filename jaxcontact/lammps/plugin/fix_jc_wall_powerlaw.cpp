@@ -13,8 +13,8 @@
 
    Syntax (units si):
 
-     fix ID group jc/wall/powerlaw K alpha C beta gamma wallstyle lo hi [limit_damping]
-     fix ID group jc/wall/powerlaw hertz Estar C beta gamma wallstyle lo hi [limit_damping]
+     fix ID group jc/wall/powerlaw K alpha C beta gamma [friction] wallstyle lo hi [friction]
+     fix ID group jc/wall/powerlaw hertz Estar C beta gamma [friction] wallstyle lo hi [friction]
 
    wallstyle = xplane, yplane or zplane; lo, hi = the positions (m) of the lower and upper flat
    walls normal to that axis, or NULL for none. A sphere of the group of radius R at distance d
@@ -22,98 +22,47 @@
    F = K delta^alpha + C delta^beta sign(v)|v|^gamma away from the wall (v = d(delta)/dt, m/s):
    K in N m^-alpha, C in N m^-beta (m/s)^-gamma. With `hertz Estar`, K is Hertz's
    4/3 Estar sqrt(R) for each sphere's own radius R (Estar in Pa, alpha = 3/2), so that spheres of
-   any size share the fix. limit_damping clips F at 0 where it would
-   attract. The walls do not move; there is no tangential force and no contact history.
+   any size share the fix. friction = the keywords of pair style jc/powerlaw (tangential ...,
+   rolling sds ..., limit_damping; see jc_friction.h), with R* = R and the lever arm R of
+   LAMMPS's fix wall/gran. The walls do not move. Each sphere keeps one history per wall.
 */
 
 #include "fix_jc_wall_powerlaw.h"
 
 #include "atom.h"
 #include "error.h"
+#include "update.h"
 #include "utils.h"
 
 #include <cstring>
 #include <string>
 
 using namespace LAMMPS_NS;
-using namespace FixConst;
 
 /* ---------------------------------------------------------------------- */
 
-FixJCWallPowerLaw::FixJCWallPowerLaw(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+FixJCWallPowerLaw::FixJCWallPowerLaw(LAMMPS *lmp, int narg, char **arg) : FixJCWall(lmp, narg, arg)
 {
-  if (narg < 11 || narg > 12)
+  if (narg < 11)
     error->all(FLERR,
                "Illegal fix jc/wall/powerlaw command: fix ID group jc/wall/powerlaw K alpha C beta "
-               "gamma xplane|yplane|zplane lo hi [limit_damping]");
-  dynamic_group_allow = 1;
+               "gamma [friction] xplane|yplane|zplane lo hi [friction] [limit_damping]");
+  int at = parse_law(narg, arg);
+  if (at + 3 > narg) error->all(FLERR, "Fix jc/wall/powerlaw: expected wallstyle lo hi");
 
-  if (strcmp(arg[3], "hertz") == 0) {
-    law.hertz_modulus = utils::numeric(FLERR, arg[4], false, lmp);
-    law.alpha = 1.5;
-  } else {
-    law.K = utils::numeric(FLERR, arg[3], false, lmp);
-    law.alpha = utils::numeric(FLERR, arg[4], false, lmp);
-  }
-  law.C = utils::numeric(FLERR, arg[5], false, lmp);
-  law.beta = utils::numeric(FLERR, arg[6], false, lmp);
-  law.gamma = utils::numeric(FLERR, arg[7], false, lmp);
-  const std::string problem = JaxContact::check(law);
-  if (!problem.empty()) error->all(FLERR, "Fix jc/wall/powerlaw: " + problem);
+  if (strcmp(arg[at], "xplane") == 0) dim = 0;
+  else if (strcmp(arg[at], "yplane") == 0) dim = 1;
+  else if (strcmp(arg[at], "zplane") == 0) dim = 2;
+  else error->all(FLERR, std::string("Fix jc/wall/powerlaw: unknown wall style ") + arg[at]);
 
-  if (strcmp(arg[8], "xplane") == 0) dim = 0;
-  else if (strcmp(arg[8], "yplane") == 0) dim = 1;
-  else if (strcmp(arg[8], "zplane") == 0) dim = 2;
-  else error->all(FLERR, std::string("Fix jc/wall/powerlaw: unknown wall style ") + arg[8]);
-
-  has_lo = strcmp(arg[9], "NULL") != 0;
-  has_hi = strcmp(arg[10], "NULL") != 0;
-  lo = has_lo ? utils::numeric(FLERR, arg[9], false, lmp) : 0.0;
-  hi = has_hi ? utils::numeric(FLERR, arg[10], false, lmp) : 0.0;
+  has_lo = strcmp(arg[at + 1], "NULL") != 0;
+  has_hi = strcmp(arg[at + 2], "NULL") != 0;
+  lo = has_lo ? utils::numeric(FLERR, arg[at + 1], false, lmp) : 0.0;
+  hi = has_hi ? utils::numeric(FLERR, arg[at + 2], false, lmp) : 0.0;
   if (!has_lo && !has_hi) error->all(FLERR, "Fix jc/wall/powerlaw: give lo, hi or both");
   if (has_lo && has_hi && lo >= hi) error->all(FLERR, "Fix jc/wall/powerlaw: needs lo < hi");
-
-  if (narg == 12) {
-    if (strcmp(arg[11], "limit_damping") != 0)
-      error->all(FLERR, std::string("Fix jc/wall/powerlaw: unknown keyword ") + arg[11]);
-    law.limit_damping = 1;
-  }
-}
-
-/* ---------------------------------------------------------------------- */
-
-int FixJCWallPowerLaw::setmask()
-{
-  return POST_FORCE | MIN_POST_FORCE;
-}
-
-/* ---------------------------------------------------------------------- */
-
-void FixJCWallPowerLaw::init()
-{
-  if (!atom->radius_flag)
-    error->all(FLERR, "Fix jc/wall/powerlaw needs per-atom radii: use atom_style sphere");
-}
-
-/* ---------------------------------------------------------------------- */
-
-void FixJCWallPowerLaw::setup(int vflag)
-{
-  post_force(vflag);
-}
-
-/* ---------------------------------------------------------------------- */
-
-void FixJCWallPowerLaw::min_setup(int vflag)
-{
-  post_force(vflag);
-}
-
-/* ---------------------------------------------------------------------- */
-
-void FixJCWallPowerLaw::min_post_force(int vflag)
-{
-  post_force(vflag);
+  parse_tail(narg, arg, at + 3);
+  keep_histories(2);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -121,21 +70,25 @@ void FixJCWallPowerLaw::min_post_force(int vflag)
 void FixJCWallPowerLaw::post_force(int /*vflag*/)
 {
   double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
   double *radius = atom->radius;
   int *mask = atom->mask;
   const int nlocal = atom->nlocal;
+  const bool advance = update->setupflag == 0;
+  if (store) store->begin(nlocal);
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
+    double n[3] = {0.0, 0.0, 0.0};
     if (has_lo) {
       const double delta = radius[i] - (x[i][dim] - lo);
-      if (delta > 0.0) f[i][dim] += JaxContact::normal_force(law, radius[i], delta, -v[i][dim]);
+      n[dim] = 1.0;
+      if (delta > 0.0) touch(i, n, delta, radius[i], 0, advance);
     }
     if (has_hi) {
       const double delta = radius[i] - (hi - x[i][dim]);
-      if (delta > 0.0) f[i][dim] -= JaxContact::normal_force(law, radius[i], delta, v[i][dim]);
+      n[dim] = -1.0;
+      if (delta > 0.0) touch(i, n, delta, radius[i], 1, advance);
     }
   }
+  if (store) store->end(nlocal);
 }

@@ -1,5 +1,6 @@
 /* jaxcontact LAMMPS plugin: fix jc/wall/powerlaw, the normal force
-   F = K delta^alpha + C delta^beta sign(v) |v|^gamma between spheres and flat walls.
+   F = K delta^alpha + C delta^beta sign(v) |v|^gamma, with optional friction, between spheres
+   and flat walls.
 
    Copyright (C) 2025 the jaxcontact authors.
 
@@ -16,24 +17,16 @@
 #ifndef JC_FIX_JC_WALL_POWERLAW_H
 #define JC_FIX_JC_WALL_POWERLAW_H
 
-#include "fix.h"
-
-#include "jc_powerlaw.h"
+#include "fix_jc_wall.h"
 
 namespace LAMMPS_NS {
 
-class FixJCWallPowerLaw : public Fix {
+class FixJCWallPowerLaw : public FixJCWall {
  public:
   FixJCWallPowerLaw(class LAMMPS *, int, char **);
-  int setmask() override;
-  void init() override;
-  void setup(int) override;
   void post_force(int) override;
-  void min_setup(int) override;
-  void min_post_force(int) override;
 
  protected:
-  JaxContact::PowerLaw law;
   int dim;                // 0, 1, 2 for xplane, yplane, zplane
   int has_lo, has_hi;     // which of the two walls exist
   double lo, hi;          // their positions, m

@@ -1,4 +1,5 @@
-/* jaxcontact LAMMPS plugin: registers pair style jc/powerlaw and fix jc/wall/powerlaw.
+/* jaxcontact LAMMPS plugin: registers pair style jc/powerlaw and fixes jc/wall/powerlaw,
+   jc/wall/region and jc/history.
    Load it with `plugin load /path/to/jcplugin.so` (LAMMPS built with the PLUGIN package).
 
    Copyright (C) 2025 the jaxcontact authors.
@@ -15,7 +16,9 @@
 
 #include "lammps.h"
 
+#include "fix_jc_history.h"
 #include "fix_jc_wall_powerlaw.h"
+#include "fix_jc_wall_region.h"
 #include "pair_jc_powerlaw.h"
 
 #if __has_include("lammpsplugin.h")
@@ -54,6 +57,16 @@ static Fix *fix_jc_wall_powerlaw_creator(LAMMPS *lmp, int argc, char **argv)
   return new FixJCWallPowerLaw(lmp, argc, argv);
 }
 
+static Fix *fix_jc_history_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixJCHistory(lmp, argc, argv);
+}
+
+static Fix *fix_jc_wall_region_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixJCWallRegion(lmp, argc, argv);
+}
+
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
   auto register_plugin = (lammpsplugin_regfunc) regfunc;
@@ -74,5 +87,15 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "jc/wall/powerlaw";
   plugin.info = "jaxcontact power-law normal contact with flat walls";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_jc_wall_powerlaw_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "jc/wall/region";
+  plugin.info = "jaxcontact power-law normal contact, with friction, with the walls of a region";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_jc_wall_region_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "jc/history";
+  plugin.info = "jaxcontact contact histories of pair style jc/powerlaw (internal)";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_jc_history_creator;
   (*register_plugin)(&plugin, lmp);
 }

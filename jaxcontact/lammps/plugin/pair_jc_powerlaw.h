@@ -18,7 +18,9 @@
 
 #include "pair.h"
 
-#include "jc_powerlaw.h"
+#include "jc_friction.h"
+
+#include <string>
 
 namespace LAMMPS_NS {
 
@@ -31,12 +33,17 @@ class PairJCPowerLaw : public Pair {
   void coeff(int, char **) override;
   void init_style() override;
   double init_one(int, int) override;
+  double memory_usage() override;
 
  protected:
-  JaxContact::PowerLaw **coeffs;    // per type pair
+  JaxContact::ContactLaw **coeffs;    // per type pair
+  int nslots;                         // contacts an atom may have at once (with friction)
+  class FixJCHistory *history;        // the contact histories, where some type pair has friction
+  std::string history_id;             // its fix ID (the fix may be deleted before the pair)
   double **cut;                     // per type pair cutoff given with the cutoff keyword, or -1
   double *onerad, *maxrad;          // per type largest radius (this rank, all ranks)
   void allocate();
+  [[noreturn]] void too_many_contacts(tagint);
 };
 
 }    // namespace LAMMPS_NS
