@@ -14,7 +14,9 @@ pytestmark = [pytest.mark.slow, pytest.mark.subprocess]
 
 SCRIPT = pathlib.Path(__file__).resolve().parent.parent / "examples" / "lammps_settling" / "run.py"
 # 1 and 2 ranks start from the same data file; their final mean bead heights must agree to this
-# fraction of a bead diameter (observed: bit-identical positions at this size, see the README).
+# fraction of a bead diameter. Frictionless runs ended bit-identical; with friction (newton off)
+# the order in which contact forces are summed differs with the rank count, and the bed's chaotic
+# dynamics amplify the last bits (observed at this size: 1e-4 d in mean height).
 RANK_TOLERANCE_D = 0.05
 
 
@@ -37,8 +39,11 @@ def test_outputs(small):
     for name in ("results.md", "snapshot.png", "energy.png", "in.settle", "np1/log.lammps", "np2/log.lammps"):
         assert (out / name).stat().st_size > 0, name
     text = (out / "in.settle").read_text()
-    # The contacts are the exported ones: the plugin's pair style and wall fix, nothing else.
+    # The contacts are the exported ones: the plugin's pair style and wall fix, nothing else,
+    # with friction and rolling resistance.
     assert "pair_style jc/powerlaw" in text and "jc/wall/powerlaw" in text
+    assert text.count("tangential mindlin") == 2 and text.count("rolling sds") == 2
+    assert "newton off on" in text
     assert "pair_style granular" not in text and "wall/gran" not in text and "viscous" not in text
     assert "GENERATED" in (out / "results.md").read_text()
     assert res["runs"]["np2"]["ranks"] == 2
@@ -65,7 +70,9 @@ def test_beads_fall_dissipate_and_pack(small, label):
     assert bed["z_mean"] < 0.65 * run["zmean"][0]
     # Contacts dissipate: most of the potential energy released has gone, and KE is past its peak.
     assert decay["dissipated_over_released"] > 0.5
-    assert decay["ke_tail_over_peak"] < 0.5
+    # Friction stops the sliding and rolling that kept 13 % of the peak KE in the frictionless bed
+    # after 0.5 s; what is left at 0.2 s is rattlers bouncing with e(0.04 m/s) = 0.998.
+    assert decay["ke_tail_over_peak"] < 1e-2
     # A bed, not interpenetrating beads: no denser than close packing (0.74), denser than a gas;
     # overlaps as small as a stiff Hertzian steel contact allows (about 1e-3 d at 1 m/s).
     assert 0.35 < bed["solid_fraction"] < 0.74
@@ -79,6 +86,7 @@ def test_one_and_two_ranks_agree(small):
     c = res["comparisons"]["np1 vs np2"]
     assert abs(c["dz_mean_over_d"]) < RANK_TOLERANCE_D
     assert abs(c["dz_p90_over_d"]) < 2 * RANK_TOLERANCE_D
-    assert c["log10_ke_rms"] < 0.05  # KE traces within about 12 % of each other
+    assert c["log10_ke_rms_decay"] < 0.05  # KE within about 12 % of each other while it decays
+    assert c["log10_ke_rms"] < 0.3  # and within a factor 2 at its tail
     a, b = (res["runs"][k]["decay"] for k in ("np1", "np2"))
     assert math.isclose(a["ke_peak"], b["ke_peak"], rel_tol=0.05)

@@ -70,6 +70,45 @@ def test_softening_rescales_the_damping_as_the_dimensionless_group_requires(lcs,
     assert "softened: E = 1e+08 Pa" in out.comment() and "kept: e(v0) over 0.5-3 m/s" in out.comment()
 
 
+@pytest.mark.parametrize(
+    "n, limit_damping",
+    [(0.2, False), (4.5, False), (1.72, True)],
+    ids=["shear-thinning-n0.2", "shear-thickening-n4.5", "limit-damping"],
+)
+def test_softening_at_the_ends_of_the_accepted_range(lcs, n, limit_damping):
+    """The ends of the range: a strongly shear-thinning (n = 0.2, the |v|^n dashpot stiff at
+    v → 0) and a strongly shear-thickening (n = 4.5, of n ≤ 5) dashpot, each with e = 0.6 at
+    1.7 m/s (about); and `limit_damping`, where what is kept is e without attraction (the force clipped at
+    0 near separation). The closed form of Λ still holds, and scipy confirms the e kept."""
+    sphere, wall, contact, soft_contact = lcs
+    # The master table spans n ≤ 3: beyond it, μ of the same damping force at 1.7 m/s as n = 3's.
+    table_n = min(n, 3.0)
+    mu = float(jc.NonNewtonianDashpot.from_restitution(0.6, 1.7, table_n, contact).mu) * 1.7 ** (table_n - n)
+    model = jc.NonNewtonianDashpot(mu, n)
+    out = jl.soften(model, contact, soft_contact, RANGE, youngs_modulus=E_SOFT, limit_damping=limit_damping)
+    assert math.isclose(
+        float(out.model.damping_coefficient(soft_contact)),
+        _closed_form(model, contact, soft_contact),
+        rel_tol=1e-6,
+    )
+    assert abs(float(out.model.n) - n) < 1e-6
+    assert out.max_change < 1e-6
+    field = "restitution_no_attraction" if limit_damping else "restitution"
+    for v0 in RANGE:
+        e = [
+            getattr(
+                reference_collision(
+                    float(c.mass), float(m.stiffness(c)), float(m.damping_coefficient(c)), 1.5, 1.0, n, v0,
+                    rtol=1e-11,
+                ),
+                field,
+            )
+            for m, c in ((model, contact), (out.model, soft_contact))
+        ]  # fmt: skip
+        assert abs(e[1] - e[0]) < 1e-7
+        assert 0.05 < e[0] < 0.999  # the dashpot acts at both ends of the range
+
+
 def test_the_commands_carry_the_softened_coefficients_and_say_so(lcs):
     sphere, wall, contact, soft_contact = lcs
     model = jc.particle_wall_parameters()["LCS"].model()

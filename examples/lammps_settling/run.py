@@ -66,6 +66,9 @@ class Setup:
     """The run is split into this many `run` commands; each gives one LAMMPS loop time."""
     seed: int = 1
     """numpy seed of the initial jitter (the same start on every rank count)."""
+    friction: bool = True
+    """Whether the contacts have `friction()` (sliding friction and rolling resistance) beside the
+    calibrated normal force; without it they are frictionless."""
 
     @property
     def n_spheres(self) -> int:
@@ -77,6 +80,16 @@ SMALL = Setup(nx=6, layers=6, spacing=1.2, v_drop=0.0, jitter=0.05, duration=0.2
 
 
 MODELS = {"nn": "NonNewtonianDashpot", "kk": "KuwabaraKono"}
+
+
+def friction():
+    """Friction beside the normal force, bead-bead and bead-floor (ASSUMED typical DEM values: the
+    paper measured none): Mindlin's tangential spring (8·G* from the materials) with Coulomb's
+    μ = 0.5 and a tangential dashpot half the normal one; rolling resistance μr = 0.1 with a
+    spring of 1e5 N/m and a dashpot of 3 N·s/m (about half its critical damping for one bead)."""
+    from jaxcontact.lammps import Friction
+
+    return Friction(mu=0.5, damping=0.5, rolling_mu=0.1, rolling_stiffness=1e5, rolling_damping=3.0)
 
 
 def calibrate(model: str = "nn"):
@@ -175,6 +188,7 @@ def lammps_input(model, mats, setup: Setup, dt: float, radius: float) -> str:
 
     steps = chunk_steps(setup, dt)
     every = max(1, setup.chunks * steps // 400)
+    rubs = friction() if setup.friction else None
     return "\n".join(
         [
             "# LCS beads settling on an SS floor; contacts calibrated by jc.calibrate on restitution",
@@ -185,8 +199,8 @@ def lammps_input(model, mats, setup: Setup, dt: float, radius: float) -> str:
             "boundary p p fm",
             "processors * * 1",
             "read_data start.data",
-            pair_commands(model, mats["LCS"]).rstrip(),
-            wall_commands(model, mats["LCS"], mats["SS"], plane="zplane", lo=0.0).rstrip(),
+            pair_commands(model, mats["LCS"], friction=rubs).rstrip(),
+            wall_commands(model, mats["LCS"], mats["SS"], plane="zplane", lo=0.0, friction=rubs).rstrip(),
             f"neighbor {0.2 * 2 * radius!r} bin",
             "neigh_modify delay 0 every 1 check yes",
             f"fix gravity all gravity {GRAVITY!r} vector 0 0 -1",
@@ -322,16 +336,22 @@ def decay_statistics(run: dict, mass: float) -> dict:
 
 def compare(a: dict, b: dict) -> dict:
     """How two runs' traces and beds differ: whether the final positions and velocities are
-    bit-identical, the RMS and max of |log10(KE_a/KE_b)| over the trace after the first tenth, and
-    the bed numbers' differences (m, and in diameters)."""
+    bit-identical, the RMS and max of |log10(KE_a/KE_b)| over the trace after the first tenth, its
+    RMS over the decay from the peak of KE_a to a hundredth of it, and the bed numbers'
+    differences (m, and in diameters)."""
     n = min(len(a["ke"]), len(b["ke"]))
     late = slice(n // 10, n)
     gap = np.abs(np.log10(a["ke"][:n][late] / b["ke"][:n][late]))
+    top = int(np.argmax(a["ke"][:n]))
+    low = np.nonzero(a["ke"][top:n] < 1e-2 * a["ke"][top])[0]
+    decay = slice(top, top + (low[0] if low.size else n - top))
+    decay_gap = np.abs(np.log10(a["ke"][:n][decay] / b["ke"][:n][decay]))
     dz = b["bed"]["z_mean"] - a["bed"]["z_mean"]
     return {
         "identical": bool(a["atoms"].shape == b["atoms"].shape and np.array_equal(a["atoms"], b["atoms"])),
         "log10_ke_rms": float(np.sqrt(np.mean(gap**2))),
         "log10_ke_max": float(np.max(gap)),
+        "log10_ke_rms_decay": float(np.sqrt(np.mean(decay_gap**2))),
         "dz_mean": float(dz),
         "dz_mean_over_d": float(dz / (2.0 * a["radius"])),
         "dz_p90_over_d": float((b["bed"]["z_p90"] - a["bed"]["z_p90"]) / (2.0 * a["radius"])),
@@ -506,8 +526,9 @@ def results_markdown(res: dict) -> str:
         f"Run: N = {setup['n_spheres']} monodisperse beads (d = {d * 1e3:g} mm, ρ = {res['density']:g} "
         f"kg/m³), box {res['box'] * 1e3:.4g} mm × {res['box'] * 1e3:.4g} mm periodic in x, y, SS floor at "
         f"z = 0; start: {setup['nx']}×{setup['nx']}×{setup['layers']} lattice of {setup['spacing']} d, "
-        f"jitter {setup['jitter']} m/s, initial downward speed {setup['v_drop']} m/s; frictionless "
-        f"(the exported contacts are normal-only); simulated {setup['duration']} s. Bead-bead contacts "
+        f"jitter {setup['jitter']} m/s, initial downward speed {setup['v_drop']} m/s; "
+        + (f"{friction().describe()} (ASSUMED values), " if setup["friction"] else "frictionless, ")
+        + f"simulated {setup['duration']} s. Bead-bead contacts "
         "use the parameters fitted for LCS on SS (assumed to carry over).",
         f"Time step: dt = t_c/{STEPS_PER_CONTACT} = {res['dt']:.4g} s, t_c = {res['t_c']:.4g} s the shorter "
         f"`jc.collide` contact time (bead-bead, bead-floor) at the fastest possible impact, v_max = "
@@ -567,6 +588,7 @@ def parse(argv):
     parser.add_argument("--model", choices=sorted(MODELS), default="nn", help="nn (default, plugin) or kk")
     parser.add_argument("--ranks", type=int, nargs="+", default=[1, 2], help="MPI rank counts (default 1 2)")
     parser.add_argument("--duration", type=float, help="simulated time, s (default: the preset's)")
+    parser.add_argument("--frictionless", action="store_true", help="normal contact forces only")
     parser.add_argument("--seed-check", action=argparse.BooleanOptionalAction, default=None,
                         help="also run another start (seed 2) on the last rank count, as the scale of "
                         "run-to-run differences (default: on for the full run)")  # fmt: skip
@@ -582,6 +604,8 @@ def main(argv=None) -> dict:
     setup = SMALL if args.small else FULL
     if args.duration:
         setup = dataclasses.replace(setup, duration=args.duration)
+    if args.frictionless:
+        setup = dataclasses.replace(setup, friction=False)
     out = args.out or pathlib.Path("out") / ("lammps_settling_small" if args.small else "lammps_settling")
     out.mkdir(parents=True, exist_ok=True)
     seed_check = (not args.small) if args.seed_check is None else args.seed_check
