@@ -3,6 +3,8 @@ equation of motion written from docs/equations.md, sharing no code with jaxconta
 
 import dataclasses
 import math
+import os
+import pathlib
 
 import diffrax
 import numpy as np
@@ -225,3 +227,19 @@ def physical_rows(unit, kind) -> dict:
         v0=v0, mass=mass, radius=radius, modulus=modulus, alpha=alpha, beta=beta, gamma=gamma,
         damping=damping, stiffness=stiffness,
     )  # fmt: skip
+
+
+# The example scripts' subprocesses (calibration and softening before their LAMMPS runs) spend most
+# of their time tracing and compiling, which JAX's persistent cache does not save: they get
+# jaxcontact's own executable cache instead, one folder for this checkout, so that the settling and
+# the hopper example share their calibration's executables. That cache writes nothing while JAX's
+# is on, so their environment drops JAX's. It saves compile time; every result is still computed.
+EXAMPLE_CACHE = pathlib.Path(__file__).resolve().parent.parent / ".pytest_cache" / "jaxcontact-examples"
+
+
+def example_environment() -> dict[str, str]:
+    """The environment of an example script's subprocess: this one's, with jaxcontact's executable
+    cache in `EXAMPLE_CACHE` and without JAX's persistent compilation cache."""
+    env = {k: v for k, v in os.environ.items() if not (k.startswith("JAX_") and "CACHE" in k)}
+    env["JAXCONTACT_CACHE_DIR"] = str(EXAMPLE_CACHE)
+    return env

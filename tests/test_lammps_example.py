@@ -10,6 +10,8 @@ import sys
 
 import pytest
 
+from helpers import example_environment
+
 pytestmark = [pytest.mark.slow, pytest.mark.subprocess]
 
 SCRIPT = pathlib.Path(__file__).resolve().parent.parent / "examples" / "lammps_settling" / "run.py"
@@ -29,6 +31,7 @@ def small(tmp_path_factory):
         capture_output=True,
         text=True,
         timeout=600,
+        env=example_environment(),  # shares the hopper example's calibration
     )
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return out, json.loads((out / "results.json").read_text())

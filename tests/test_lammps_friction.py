@@ -42,8 +42,16 @@ def _run(commands: str, atoms: list[str], dt: float) -> list[tuple[list[float], 
     return [rows[n] for n in sorted(rows)]
 
 
-def _on_plate(sphere, theta: float, wall_words: str, region: bool = False):
-    """A sphere hitting the plate z = 0 at 1 m/s, `theta` degrees from the normal."""
+REGIONS = {
+    "plane": "plane 0 0 0 0 0 1 side in",
+    # The inside of a drum of radius 20 R along x, whose lowest line is z = 0.
+    "cylinder": "cylinder x 0 {rc!r} {rc!r} {lo!r} {hi!r} side in",
+}
+
+
+def _on_plate(sphere, theta: float, wall_words: str, region: str | None = None):
+    """A sphere hitting the plate z = 0 (or the region `region` of `REGIONS`, touching z = 0 from
+    above) at 1 m/s, `theta` degrees from the normal."""
     r, th = float(sphere.radius), math.radians(theta)
     atoms = [
         f"region box block {-40 * r} {40 * r} {-4 * r} {4 * r} {-4 * r} {4 * r}",
@@ -53,7 +61,7 @@ def _on_plate(sphere, theta: float, wall_words: str, region: bool = False):
         f"velocity all set {math.sin(th)!r} 0 {-math.cos(th)!r}",
     ]
     if region:
-        atoms.append("region plate plane 0 0 0 0 0 1 side in")
+        atoms.append("region plate " + REGIONS[region].format(rc=20 * r, lo=-40 * r, hi=40 * r))
     contact = jc.Contact.sphere_wall(sphere, sphere)
     dt = jl.elastic_contact_time(KK, contact, 1.0) / STEPS
     return _run(f"neighbor {0.1 * r} bin\n{wall_words}", atoms, dt)[0]
@@ -63,15 +71,21 @@ def _angle(velocity) -> float:
     return math.degrees(math.atan2(velocity[0], velocity[2]))
 
 
-@pytest.mark.parametrize("region", [False, True], ids=["plane", "region"])
+@pytest.mark.parametrize(
+    "region", [None, "plane", "cylinder"], ids=["plane", "region-plane", "region-cylinder"]
+)
 def test_oblique_impacts_on_a_plate_match_lammps_granular(materials, region):
     """The rebound angle and spin of a sphere hitting a plate obliquely, with Mindlin friction
     (tangential damping) and rolling resistance: the plugin's wall fix against LAMMPS's
-    `fix wall/gran granular` (or `wall/gran/region`) with the same Kuwabara-Kono force, 10-80°."""
+    `fix wall/gran granular` (or `wall/gran/region`, on a plane, and inside a drum whose curvature
+    enters R*) with the same force: Kuwabara-Kono's; in the drum Hertz's spring and a constant
+    dashpot (LAMMPS's viscoelastic damping would scale with R*, jaxcontact's C does not), 10-80°."""
     ss = materials["SS"]
     kwargs = dict(friction=FRICTION, region="plate" if region else None)
-    builtin = jl.wall_commands(KK, ss, ss, **kwargs)
-    plugin = jl.wall_commands(KK_PLUGIN, ss, ss, **kwargs)
+    models = (
+        (KK, KK_PLUGIN) if region != "cylinder" else (jc.LeeHerrmann(0.5), jc.PowerLaw(1.5, 0.0, 1.0, 0.5))
+    )
+    builtin, plugin = (jl.wall_commands(model, ss, ss, **kwargs) for model in models)
     assert ("wall/gran/region granular" if region else "wall/gran granular") in builtin
     assert ("jc/wall/region" if region else "jc/wall/powerlaw") in plugin
     assert "tangential mindlin" in plugin and "rolling sds" in plugin

@@ -245,10 +245,10 @@ def lammps_paths() -> tuple[str, str, dict]:
     return mpirun, lmp, env
 
 
-def run_lammps(folder: pathlib.Path, ranks: int) -> float:
-    """Run `folder/in.settle` on `ranks` MPI ranks in `folder`; returns the wall time, s."""
+def run_lammps(folder: pathlib.Path, ranks: int, script: str = "in.settle") -> float:
+    """Run `folder/script` on `ranks` MPI ranks in `folder`; returns the wall time, s."""
     mpirun, lmp, env = lammps_paths()
-    command = [mpirun, "-np", str(ranks), lmp, "-in", "in.settle", "-log", "log.lammps", "-screen", "none"]
+    command = [mpirun, "-np", str(ranks), lmp, "-in", script, "-log", "log.lammps", "-screen", "none"]
     started = time.perf_counter()
     proc = subprocess.run(command, cwd=folder, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - started

@@ -17,8 +17,9 @@
      fix ID group jc/wall/region hertz Estar C beta gamma [friction] region regionID [friction]
 
    The walls are the surface of the region regionID, as for LAMMPS's fix wall/gran/region: a
-   sphere of radius R inside it (outside for `side out`) at distance d < R from a wall overlaps
-   it by delta = R - d and feels the normal force of fix jc/wall/powerlaw along the wall's normal,
+   sphere of radius R inside it (outside for `side out`; a region with open faces counts every
+   point as inside) at distance d < R from a wall overlaps it by delta = R - d and feels the
+   normal force of fix jc/wall/powerlaw along the wall's normal,
    with the friction keywords of pair style jc/powerlaw. The effective radius is R where the wall
    is flat, else R Rw / (R + Rw) with the region's curvature radius Rw at the contact point (as
    fix wall/gran/region takes it); the torques' lever arm is R. Each sphere keeps one history per
