@@ -237,9 +237,22 @@ def physical_rows(unit, kind) -> dict:
 EXAMPLE_CACHE = pathlib.Path(__file__).resolve().parent.parent / ".pytest_cache" / "jaxcontact-examples"
 
 
-def example_environment() -> dict[str, str]:
-    """The environment of an example script's subprocess: this one's, with jaxcontact's executable
-    cache in `EXAMPLE_CACHE` and without JAX's persistent compilation cache."""
+def run_small_example(script: pathlib.Path, out: pathlib.Path) -> dict:
+    """Run `script --small` (an example) into `out` in a subprocess whose environment has
+    jaxcontact's executable cache in `EXAMPLE_CACHE` and not JAX's persistent cache; returns its
+    `results.json`. Fails the test with the output's tail where the script fails."""
+    import json
+    import subprocess
+    import sys
+
     env = {k: v for k, v in os.environ.items() if not (k.startswith("JAX_") and "CACHE" in k)}
     env["JAXCONTACT_CACHE_DIR"] = str(EXAMPLE_CACHE)
-    return env
+    proc = subprocess.run(
+        [sys.executable, str(script), "--small", "--out", str(out), "--max-wait", "0"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=env,
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return json.loads((out / "results.json").read_text())

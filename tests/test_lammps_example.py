@@ -2,15 +2,12 @@
 measured) LCS-on-SS restitution, run 216 beads settling in LAMMPS on 1 and 2 MPI ranks from the
 exported commands, and check the outcome against physics and against each other."""
 
-import json
 import math
 import pathlib
-import subprocess
-import sys
 
 import pytest
 
-from helpers import example_environment
+from helpers import run_small_example
 
 pytestmark = [pytest.mark.slow, pytest.mark.subprocess]
 
@@ -26,15 +23,7 @@ RANK_TOLERANCE_D = 0.05
 def small(tmp_path_factory):
     pytest.importorskip("lammps", reason="LAMMPS is not installed: pip install 'jaxcontact[lammps]'")
     out = tmp_path_factory.mktemp("lammps_settling")
-    proc = subprocess.run(
-        [sys.executable, str(SCRIPT), "--small", "--out", str(out), "--max-wait", "0"],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        env=example_environment(),  # shares the hopper example's calibration
-    )
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    return out, json.loads((out / "results.json").read_text())
+    return out, run_small_example(SCRIPT, out)
 
 
 def test_outputs(small):

@@ -4,17 +4,14 @@ regions (the plugin's `fix jc/wall/region`), discharge them through a 5 d orific
 ranks, and check the outcome against physics (from LAMMPS's own files, not the script's numbers)
 and against Beverloo's correlation."""
 
-import json
 import math
 import pathlib
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from helpers import example_environment
+from helpers import run_small_example
 
 pytestmark = [pytest.mark.slow, pytest.mark.subprocess]
 
@@ -36,15 +33,7 @@ RANK_TOLERANCE = 0.25
 def small(tmp_path_factory):
     pytest.importorskip("lammps", reason="LAMMPS is not installed: pip install 'jaxcontact[lammps]'")
     out = tmp_path_factory.mktemp("lammps_hopper")
-    proc = subprocess.run(
-        [sys.executable, str(SCRIPT), "--small", "--out", str(out), "--max-wait", "0"],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        env=example_environment(),  # shares the settling example's calibration
-    )
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    return out, json.loads((out / "results.json").read_text())
+    return out, run_small_example(SCRIPT, out)
 
 
 def geometry(text: str) -> dict:

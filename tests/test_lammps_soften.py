@@ -72,17 +72,18 @@ def test_softening_rescales_the_damping_as_the_dimensionless_group_requires(lcs,
 
 @pytest.mark.parametrize(
     "n, limit_damping",
-    [(0.2, False), (4.5, False), (1.72, True)],
-    ids=["shear-thinning-n0.2", "shear-thickening-n4.5", "limit-damping"],
+    [(0.05, False), (0.2, False), (4.5, False), (1.72, True)],
+    ids=["shear-thinning-n0.05", "shear-thinning-n0.2", "shear-thickening-n4.5", "limit-damping"],
 )
 def test_softening_at_the_ends_of_the_accepted_range(lcs, n, limit_damping):
-    """The ends of the range: a strongly shear-thinning (n = 0.2, the |v|^n dashpot stiff at
+    """The ends of the range: strongly shear-thinning (n = 0.05 and 0.2, the |v|^n dashpot stiff at
     v → 0) and a strongly shear-thickening (n = 4.5, of n ≤ 5) dashpot, each with e = 0.6 at
     1.7 m/s (about); and `limit_damping`, where what is kept is e without attraction (the force clipped at
     0 near separation). The closed form of Λ still holds, and scipy confirms the e kept."""
     sphere, wall, contact, soft_contact = lcs
-    # The master table spans n ≤ 3: beyond it, μ of the same damping force at 1.7 m/s as n = 3's.
-    table_n = min(n, 3.0)
+    # The master table spans 0.2 ≤ n ≤ 3: beyond it, μ of the same damping force at 1.7 m/s as
+    # the table's end's.
+    table_n = min(max(n, 0.2), 3.0)
     mu = float(jc.NonNewtonianDashpot.from_restitution(0.6, 1.7, table_n, contact).mu) * 1.7 ** (table_n - n)
     model = jc.NonNewtonianDashpot(mu, n)
     out = jl.soften(model, contact, soft_contact, RANGE, youngs_modulus=E_SOFT, limit_damping=limit_damping)

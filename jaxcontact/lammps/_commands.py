@@ -107,20 +107,20 @@ def route(model, contact: Contact, limit_damping: bool, friction: str = "") -> R
         builtin = None  # a Hertz-like spring that is not Hertz's
     limit = " limit_damping" if limit_damping else ""
     if builtin is None:
-        limit = f" {friction}{limit}" if friction else limit
+        tail = (f" {friction}" if friction else "") + limit
         damping = f"C = {c:.6g} N m^-{beta:g} (m/s)^-{gamma:g}"
         own = isinstance(model, PowerLaw) and model.stiffness_ is not None
         if not own and alpha == 1.5 and math.isclose(k, hertz_k * math.sqrt(radius)):
             # Hertz's K of each contact from its own radii: spheres of any size share a type.
             return Route(
                 True,
-                f"hertz {number(modulus)} {number(c)} {number(beta)} {number(gamma)}{limit}",
+                f"hertz {number(modulus)} {number(c)} {number(beta)} {number(gamma)}{tail}",
                 f"K = 4/3 E* sqrt(R*) per contact, E* = {modulus:.6g} Pa (K = {k:.6g} N m^-1.5 at "
                 f"these radii), {damping}",
             )
         return Route(
             True,
-            f"{number(k)} {number(alpha)} {number(c)} {number(beta)} {number(gamma)}{limit}",
+            f"{number(k)} {number(alpha)} {number(c)} {number(beta)} {number(gamma)}{tail}",
             f"K = {k:.6g} N m^-{alpha:g}, {damping}",
         )
     normal, damping = builtin

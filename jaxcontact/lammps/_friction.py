@@ -2,22 +2,11 @@
 resistance, in the words LAMMPS's granular styles and the plugin both read."""
 
 import dataclasses
-import math
 
 from .._physics.materials import Material
+from .._util.validation import check_positive
 
 TANGENTIAL = ("mindlin", "linear_history")
-
-
-def _finite(name: str, value, lowest: float = 0.0, strict: bool = False) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"`{name}` must be a number, got {value!r}") from None
-    if not math.isfinite(x) or x < lowest or (strict and x == lowest):
-        bound = ">" if strict else "≥"
-        raise ValueError(f"`{name}` must be a finite number {bound} {lowest:g}, got {value!r}")
-    return x
 
 
 def mindlin_stiffness(a: Material, b: Material) -> float:
@@ -65,20 +54,20 @@ class Friction:
     rolling_damping: float = 0.0
 
     def __post_init__(self):
-        _finite("mu", self.mu)
-        _finite("damping", self.damping)
+        check_positive("mu", self.mu, allow_zero=True)
+        check_positive("damping", self.damping, allow_zero=True)
         if self.tangential not in TANGENTIAL:
             raise ValueError(f"`tangential` must be one of {', '.join(TANGENTIAL)}, got {self.tangential!r}")
         if self.stiffness is not None:
-            _finite("stiffness", self.stiffness, strict=True)
+            check_positive("stiffness", self.stiffness)
         elif self.tangential == "linear_history":
             raise ValueError("`tangential='linear_history'` needs `stiffness`, the spring in N/m")
         if self.rolling_mu is not None:
-            _finite("rolling_mu", self.rolling_mu)
+            check_positive("rolling_mu", self.rolling_mu, allow_zero=True)
             if self.rolling_stiffness is None:
                 raise ValueError("rolling resistance (`rolling_mu`) needs `rolling_stiffness`, N/m")
-            _finite("rolling_stiffness", self.rolling_stiffness, strict=True)
-            _finite("rolling_damping", self.rolling_damping)
+            check_positive("rolling_stiffness", self.rolling_stiffness)
+            check_positive("rolling_damping", self.rolling_damping, allow_zero=True)
         elif self.rolling_stiffness is not None:
             raise ValueError("`rolling_stiffness` is only used with `rolling_mu`")
 

@@ -68,6 +68,5 @@ int FixJCHistory::unpack_exchange(int nlocal, double *buf)
 
 double FixJCHistory::memory_usage()
 {
-  return (double) atom->nmax * store.slots *
-      (sizeof(tagint) + 1 + sizeof(double) * JaxContact::NHISTORY) + atom->nmax * sizeof(int);
+  return store.memory_usage(atom->nmax);
 }

@@ -124,9 +124,7 @@ int FixJCWall::unpack_exchange(int nlocal, double *buf)
 
 double FixJCWall::memory_usage()
 {
-  if (!store) return 0.0;
-  return (double) atom->nmax * store->slots *
-      (sizeof(tagint) + 1 + sizeof(double) * JaxContact::NHISTORY) + atom->nmax * sizeof(int);
+  return store ? store->memory_usage(atom->nmax) : 0.0;
 }
 
 void FixJCWall::touch(int i, const double n[3], double delta, double reff, tagint key, bool advance)

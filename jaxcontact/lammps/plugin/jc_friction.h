@@ -381,6 +381,12 @@ class HistoryStore {
   // then each contact's key (as a double, exact below 2^53) and values.
   int size_one() const { return 1 + slots * (1 + NHISTORY); }
 
+  // Bytes held for `n` atoms.
+  double memory_usage(int n) const
+  {
+    return (double) n * (sizeof(int) + slots * (sizeof(LAMMPS_NS::tagint) + 1 + sizeof(double) * NHISTORY));
+  }
+
   int pack(int i, double *buf) const
   {
     int m = 0;

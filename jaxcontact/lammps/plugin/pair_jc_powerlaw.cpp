@@ -325,10 +325,3 @@ double PairJCPowerLaw::init_one(int i, int j)
   if (cut[i][j] > cutoff) cutoff = cut[i][j];
   return cutoff;
 }
-
-/* ---------------------------------------------------------------------- */
-
-double PairJCPowerLaw::memory_usage()
-{
-  return history ? history->memory_usage() : 0.0;
-}

@@ -33,7 +33,6 @@ class PairJCPowerLaw : public Pair {
   void coeff(int, char **) override;
   void init_style() override;
   double init_one(int, int) override;
-  double memory_usage() override;
 
  protected:
   JaxContact::ContactLaw **coeffs;    // per type pair
