@@ -125,15 +125,15 @@ def _capture_bound(problem: Scaled, options, dtype) -> CaptureBound:
 
 
 def _certain_capture(bound: CaptureBound, phase, y):
-    """Whether the collision is certainly captured at the state y, in phases 2 and 3 (on the way
-    out). Never differentiated."""
-    return jax.lax.cond(phase >= 2, lambda: bound(y[0], y[1], y[2]), lambda: jnp.array(False))
+    """Whether the collision is certainly captured at the state y, in phase 3 (through the
+    attraction; phase 2 always ends where the force turns attractive, see `_outcome`). Never
+    differentiated."""
+    return jax.lax.cond(phase >= 3, lambda: bound(y[0], y[1], y[2]), lambda: jnp.array(False))
 
 
 def _captured(bound: CaptureBound, phase, dtype):
     """`_certain_capture` as the phases' third event condition, checked at every step (an
-    over-damped rebound creeps in phase 2 or 3: below the creep speed, the force never turns
-    attractive): a boolean where the solve's dtype is the default float dtype, else -1 (captured)
+    over-damped rebound creeps back through the attractive phase 3): a boolean where the solve's dtype is the default float dtype, else -1 (captured)
     or 1. (diffrax pairs a boolean condition with a value of the solve's dtype, and a float one
     with the default float dtype; a boolean one needs no root find.)"""
     default = jnp.result_type(float)
@@ -355,12 +355,21 @@ def _run(problem: Scaled, options, dtype, names: tuple):
 
 def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
     """The dimensionless outcome from the phase ends of a collision (differentiable in `points`
-    and in the problem's parameters). Every float field is NaN where a phase was exhausted."""
+    and in the problem's parameters). Every float field is NaN where a phase was exhausted.
+
+    The repulsive phase ends where the force first turns attractive (or at separation): phase 2
+    always ends at its event, at any damping, since on the way out the rebound speed grows
+    while the force is repulsive and the force vanishes on a creep curve that falls to 0 with
+    the overlap. So the fields of the repulsive phase (the no-attraction restitution, the
+    repulsive time and impulse) and of the compression are answers for a captured collision too;
+    a captured one ends at rest (it never returns to δ = 0 within the time budget, or creeps back
+    slower than the solve resolves), so its attractive impulse is what stops its rebound, its
+    restitution 0 and its contact time NaN (it has none)."""
     fired = ends.fired
     compressed = fired[1] | ends.at_max
     y0, y1, y2, y3 = points
-    fired2 = fired[2] & compressed
-    attracted = fired2 & ends.attracted
+    released = fired[2] & compressed  # the repulsive phase ended, at its event
+    attracted = released & ends.attracted
     t_end = jnp.where(attracted, y3[0], y2[0])
     # The models only dissipate (the dashpot force opposes the motion), so at separation and at
     # the turn to attraction -1 ≤ u ≤ 0 holds exactly; the clip keeps the integration error
@@ -370,26 +379,28 @@ def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
     # A crossing at a speed below the solve's resolution is the numerical end of an overlap that
     # creeps towards 0 (over-damped), not a rebound.
     resolved = -u_end > 100 * atol
-    separated = ((fired2 & ~attracted) | (attracted & fired[3])) & resolved & ~ends.exhausted
-    # The state at the end of the repulsive phase (or of the budget, if it never ended).
-    u2 = problem.rate(y2[2])[0]
-    u_rep = jnp.where(fired2, jnp.clip(u2, -1.0, 0.0), u2)
+    separated = ((released & ~attracted) | (attracted & fired[3])) & resolved & ~ends.exhausted
+    e = jnp.where(separated, -u_end, 0.0)
+    # The rebound speed where the repulsive phase ended.
+    e_rep = -jnp.clip(problem.rate(y2[2])[0], -1.0, 0.0)
     forces = jnp.stack([problem.force(y[1], y[2]) for y in (jnp.array([0.0, 0.0, 1.0]), y0, y1)])
     nan = lambda x: jnp.where(ends.exhausted, jnp.nan, x)  # noqa: E731
+    # (Not reached only where the repulsive phase outlasted the time budget.)
+    repulsive = lambda x: nan(jnp.where(released, x, jnp.nan))  # noqa: E731
     outcome = jnp.where(
         ends.exhausted, Outcome.EXHAUSTED, jnp.where(separated, Outcome.SEPARATED, Outcome.CAPTURED)
     )
     return ScaledCollision(
-        restitution=nan(jnp.where(separated, -u_end, 0.0)),
-        restitution_no_attraction=nan(jnp.where(fired2, -u_rep, 0.0)),
-        contact_time=nan(t_end),
-        repulsive_time=nan(jnp.where(fired2, y2[0], t_end)),
+        restitution=nan(e),
+        restitution_no_attraction=repulsive(e_rep),
+        contact_time=nan(jnp.where(separated, t_end, jnp.nan)),
+        repulsive_time=repulsive(y2[0]),
         max_overlap=nan(problem.overlap(y1[1])),
         max_force=nan(jnp.max(forces)),
-        impulse_repulsive=nan(1.0 - u_rep),
+        impulse_repulsive=repulsive(1.0 + e_rep),
         # ≥ 0 exactly (the attraction slows the rebound); the clip keeps the integration error of a
         # creeping, barely attracted overlap from making it slightly negative.
-        impulse_attractive=nan(jnp.where(attracted, jnp.maximum(u_end - u_rep, 0.0), 0.0)),
+        impulse_attractive=repulsive(jnp.maximum(e_rep - e, 0.0)),
         separated=separated,
         outcome=outcome.astype(jnp.int32),
         num_steps=ends.steps,

@@ -31,9 +31,12 @@ def trajectory_one(
     model: AbstractForceModel, contact: Contact, v0, options: SolverOptions, n: int
 ) -> Trajectory:
     """The [`Trajectory`][jaxcontact.Trajectory] at one impact velocity `v0` (m/s): `n` samples from
-    first touch to separation, NaN where the inputs are invalid (as for a `Collision`)."""
+    first touch to separation (to four times the repulsive time if it is captured), NaN where the inputs are invalid (as for a `Collision`)."""
     problem, s = problem_of(model, contact, v0)
-    t_end = jax.lax.stop_gradient(solve_scaled(problem, options, v0.dtype).contact_time)
+    # A captured collision has no contact time: its samples run to four times its repulsive
+    # time, through the creep that follows.
+    end = jax.lax.stop_gradient(solve_scaled(problem, options, v0.dtype))
+    t_end = jnp.where(end.separated, end.contact_time, 4.0 * end.repulsive_time)
     rtol, atol, _ = options.tolerances(v0.dtype)
     ts = t_end * jnp.linspace(0.0, 1.0, n, dtype=v0.dtype)
     sol = diffrax.diffeqsolve(
