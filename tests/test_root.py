@@ -1,5 +1,6 @@
 """The event root finder `SafeNewton`, against closed-form roots."""
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
@@ -41,3 +42,24 @@ def test_non_scalar_input_raises():
             jnp.zeros(2),
             options=dict(lower=0.0, upper=2.0),
         )
+
+
+def test_newton_cycling_between_the_bracket_ends_converges():
+    """A condition whose slope is misjudged by a factor 2 (the value right, the slope half of it):
+    each Newton step reflects the iterate about the root, from one end of the bracket exactly
+    onto the other, and the bracket never shrinks (as round-off made a Kuwabara-Kono event do in
+    issue 32, between two times 5.1e-15 apart, for all of optimistix's 256 iterations). The
+    safeguard (Newton only where its step is at most half the step before last) bisects, and
+    the root is found."""
+    root = 0.375  # (every iterate exact in binary)
+    # Value t - root, slope 0.5.
+    fn = lambda t, _: 0.5 * (t - root) + jax.lax.stop_gradient(0.5 * (t - root))  # noqa: E731
+    sol = optx.root_find(
+        fn,
+        SafeNewton(rtol=1e-14, atol=1e-14),
+        jnp.asarray(0.5),
+        options=dict(lower=jnp.asarray(0.25), upper=jnp.asarray(0.5)),
+        throw=False,
+    )
+    assert sol.result == optx.RESULTS.successful
+    assert abs(float(sol.value) - root) < 1e-14

@@ -3,7 +3,12 @@
 diffrax hands the root finder the last step's interval `[lower, upper]`, inside which the event
 condition changed sign, and a function of t returning the conditions (those that did not fire held
 at 0). A bracketing Newton iteration converges quadratically from the step's end and can never leave
-the step, so it always returns a time inside it. It needs no linear solver (optimistix's `Newton`
+the step, so it always returns a time inside it. It bisects also where a Newton step is not at most
+half the step before last (as Numerical Recipes' `rtsafe` does), so that it converges at least
+linearly whatever the function: near a root whose slope is small, the round-off of the condition
+makes Newton's steps wander by more than the tolerance, and without that rule they did for all of
+optimistix's 256 iterations (issue 32: a separating Kuwabara-Kono collision at rtol 1e-12 came back
+EXHAUSTED after 628 steps on one CPU, whose vector code rounded differently). It needs no linear solver (optimistix's `Newton`
 solves a least-squares problem with lineax at every iteration), which makes each event cheaper and
 lets the solve run inside `jax.shard_map`.
 """
@@ -24,6 +29,7 @@ class _SafeNewtonState(eqx.Module):
     upper: Scalar
     flip: Bool[Array, ""]
     step: Float[Array, ""]
+    previous: Float[Array, ""]
     value: Float[Array, ""]
 
 
@@ -35,8 +41,10 @@ def _total(fn, y, args):
 
 class SafeNewton(optx.AbstractRootFinder):
     """Newton's method for a root of a scalar function in a bracket, falling back to a bisection
-    step whenever a Newton step would leave the bracket. Every iterate becomes one end of the
-    bracket, so the bracket shrinks at each step. This may only be used with functions of a scalar,
+    step whenever a Newton step would leave the bracket, or would not be at most half the step
+    before last. Every iterate becomes one end of the bracket, so the bracket shrinks at each
+    step, and the steps halve at least every other step: from a bracket of width h it stops
+    within about 2·log2(h/atol) steps. This may only be used with functions of a scalar,
     and requires the options `lower` and `upper`, between which the function changes sign
     (diffrax's events supply them).
 
@@ -61,6 +69,7 @@ class SafeNewton(optx.AbstractRootFinder):
             upper=upper,
             flip=lower_value > upper_value,
             step=jnp.array(jnp.inf, lower.dtype),
+            previous=jnp.array(jnp.inf, lower.dtype),
             value=jnp.array(jnp.inf, lower.dtype),
         )
 
@@ -74,8 +83,10 @@ class SafeNewton(optx.AbstractRootFinder):
         safe_slope = jnp.where(slope == 0, 1.0, slope)
         newton = y - value / safe_slope
         inside = (slope != 0) & jnp.isfinite(newton) & (newton >= lower) & (newton <= upper)
-        new_y = jnp.where(value == 0, y, jnp.where(inside, newton, lower + 0.5 * (upper - lower)))
-        new_state = _SafeNewtonState(lower, upper, state.flip, jnp.abs(new_y - y), value)
+        # Newton's step only where it shrinks fast enough: at most half the step before last.
+        fast = jnp.abs(newton - y) <= 0.5 * state.previous
+        new_y = jnp.where(value == 0, y, jnp.where(inside & fast, newton, lower + 0.5 * (upper - lower)))
+        new_state = _SafeNewtonState(lower, upper, state.flip, jnp.abs(new_y - y), state.step, value)
         return new_y, new_state, aux
 
     def terminate(self, fn, y, args, options, state, tags) -> tuple[Bool[Array, ""], optx.RESULTS]:
