@@ -132,10 +132,11 @@ def _certain_capture(bound: CaptureBound, phase, y):
 
 
 def _captured(bound: CaptureBound, phase, dtype):
-    """`_certain_capture` as the phases' third event condition, checked at every step (an
-    over-damped rebound creeps back through the attractive phase 3): a boolean where the solve's dtype is the default float dtype, else -1 (captured)
-    or 1. (diffrax pairs a boolean condition with a value of the solve's dtype, and a float one
-    with the default float dtype; a boolean one needs no root find.)"""
+    """`_certain_capture` as the phases' third event condition, checked at every step (an over-damped
+    rebound creeps back through the attractive phase 3): a boolean where the solve's dtype is the
+    default float dtype, else -1 (captured) or 1. (diffrax pairs a boolean condition with a value
+    of the solve's dtype, and a float one with the default float dtype; a boolean one needs no
+    root find.)"""
     default = jnp.result_type(float)
 
     def three(s, y):

@@ -8,9 +8,9 @@ half the step before last (as Numerical Recipes' `rtsafe` does), so that it conv
 linearly whatever the function: near a root whose slope is small, the round-off of the condition
 makes Newton's steps wander by more than the tolerance, and without that rule they did for all of
 optimistix's 256 iterations (issue 32: a separating Kuwabara-Kono collision at rtol 1e-12 came back
-EXHAUSTED after 628 steps on one CPU, whose vector code rounded differently). It needs no linear solver (optimistix's `Newton`
-solves a least-squares problem with lineax at every iteration), which makes each event cheaper and
-lets the solve run inside `jax.shard_map`.
+EXHAUSTED after 628 steps on one CPU, whose vector code rounded differently). It needs no linear
+solver (optimistix's `Newton` solves a least-squares problem with lineax at every iteration), which
+makes each event cheaper and lets the solve run inside `jax.shard_map`.
 """
 
 from collections.abc import Callable

@@ -31,7 +31,8 @@ def trajectory_one(
     model: AbstractForceModel, contact: Contact, v0, options: SolverOptions, n: int
 ) -> Trajectory:
     """The [`Trajectory`][jaxcontact.Trajectory] at one impact velocity `v0` (m/s): `n` samples from
-    first touch to separation (to four times the repulsive time if it is captured), NaN where the inputs are invalid (as for a `Collision`)."""
+    first touch to separation (to four times the repulsive time if it is captured), NaN where the
+    inputs are invalid (as for a `Collision`)."""
     problem, s = problem_of(model, contact, v0)
     # A captured collision has no contact time: its samples run to four times its repulsive
     # time, through the creep that follows.
