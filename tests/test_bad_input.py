@@ -43,15 +43,34 @@ def test_cli_bad_input_exits_2_with_one_line(cli_results, k):
 
 
 def test_traced_invalid_input_is_nan_and_flagged():
-    """Under the user's jit nothing is checked eagerly: an invalid element is NaN in every float field
-    with `separated` False, and the valid elements keep the values (and finite gradients) of an
-    eager call."""
+    """Under the user's jit nothing is checked eagerly: an invalid element has NaN in every one of
+    the eight float fields of `Collision`, `separated` False and `outcome == Outcome.INVALID`, and
+    the valid elements keep the values (and finite gradients) of an eager call. An invalid model
+    parameter makes every element invalid."""
+    import dataclasses
+
     import jax
     import jax.numpy as jnp
     import numpy as np
 
     import jaxcontact as jc
 
+    floats = [
+        "restitution",
+        "restitution_no_attraction",
+        "contact_time",
+        "repulsive_time",
+        "max_overlap",
+        "max_force",
+        "impulse_repulsive",
+        "impulse_attractive",
+    ]
+    # Every float field of the record is in the list (a field added later must be checked too).
+    assert set(floats) == {f.name for f in dataclasses.fields(jc.Collision)} - {
+        "outcome",
+        "separated",
+        "num_steps",
+    }
     contact = jc.Contact(1e-3, 1e-3, 1e11)
     v0 = jnp.array([0.5, -1.0, jnp.nan, 2.0, 0.0, jnp.inf])
     valid = np.array([True, False, False, True, False, False])
@@ -62,20 +81,19 @@ def test_traced_invalid_input_is_nan_and_flagged():
 
     out = run(jnp.array(1.6e5), jnp.array(1.3), v0)
     eager = jc.collide(jc.NonNewtonianDashpot(1.6e5, 1.3), contact, jnp.where(valid, v0, 1.0))
-    for name in (
-        "restitution",
-        "contact_time",
-        "repulsive_time",
-        "max_overlap",
-        "max_force",
-        "impulse_repulsive",
-    ):
+    for name in floats:
         got, want = np.asarray(getattr(out, name)), np.asarray(getattr(eager, name))
         assert np.all(np.isnan(got[~valid])), name
+        # The same values, computed by the same compiled solve: far below its tolerance.
         np.testing.assert_allclose(got[valid], want[valid], rtol=1e-12, err_msg=name)
+    outcome = np.asarray(out.outcome)
+    assert np.all(outcome[~valid] == jc.Outcome.INVALID), outcome
+    assert np.all(outcome[valid] == jc.Outcome.SEPARATED), outcome
     assert not np.any(np.asarray(out.separated)[~valid]) and np.all(np.asarray(out.separated)[valid])
     for mu, n in ((-1e5, 1.3), (1.6e5, -1.0), (jnp.nan, 1.3)):
         bad = run(jnp.array(mu), jnp.array(n), v0)
-        assert np.all(np.isnan(np.asarray(bad.restitution))) and not np.any(bad.separated), (mu, n)
+        for name in floats:
+            assert np.all(np.isnan(np.asarray(getattr(bad, name)))), (mu, n, name)
+        assert np.all(np.asarray(bad.outcome) == jc.Outcome.INVALID) and not np.any(bad.separated), (mu, n)
     grad = jax.grad(lambda mu: jnp.nansum(run(mu, jnp.array(1.3), v0).restitution))(jnp.array(1.6e5))
     assert np.isfinite(float(grad)) and float(grad) < 0

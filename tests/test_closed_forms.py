@@ -1,4 +1,5 @@
-"""The solve against exact results: LSD, Hertz, Tsuji, the n = 0.4 invariance, momentum."""
+"""The solve against exact results: LSD, Hertz, Tsuji, the n = 0.4 invariance, momentum (the impulses
+against m*·v0·(1 + e) and against quadratures of the force)."""
 
 import math
 
@@ -7,7 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from helpers import hertz_contact_time_factor, TIGHT, VELOCITIES
+from helpers import hertz_contact_time_factor, hertz_stiffness, reference_collision, TIGHT, VELOCITIES
 import jaxcontact as jc
 
 WIDE = np.array([0.01, 0.1, 1.0, 10.0])
@@ -79,8 +80,8 @@ def test_momentum(wall_contact, materials):
         models = [
             jc.NonNewtonianDashpot(1.74e5, 1.48),
             jc.KuwabaraKono(2.0e3),
-            # Calibrated per contact: the wall's damping over-damps the lighter pair (which then
-            # does not separate, and is flagged so).
+            # Calibrated per contact by Tsuji's closed form: e = 0.6 on the wall and on the much
+            # lighter Al pair alike, so both separate (checked against scipy below).
             jc.Tsuji.from_restitution(0.6, contact),
             jc.LeeHerrmann(0.2),
         ]
@@ -89,12 +90,30 @@ def test_momentum(wall_contact, materials):
             model = jax.tree.map(lambda x: jnp.asarray(x, float), named.as_power_law(contact))
             out = jc.collide(model, contact, VELOCITIES, **TIGHT)
             assert np.all(out.separated)
+            if isinstance(named, jc.Tsuji):
+                # Independently of the solve: scipy's solve separates (it asserts so) at e = 0.6.
+                for v0, e in zip(VELOCITIES, np.asarray(out.restitution), strict=True):
+                    ref = reference_collision(
+                        float(contact.mass),
+                        hertz_stiffness(contact),
+                        float(named.damping),
+                        1.5,
+                        0.25,
+                        1.0,
+                        v0,
+                    )
+                    assert ref.restitution == pytest.approx(0.6, abs=1e-8) and e == pytest.approx(
+                        0.6, abs=1e-8
+                    )
             # Quadrature of the force along the trajectory, by Simpson's rule on a fine grid.
             traj = jc.trajectory(model, contact, VELOCITIES, n=4001, **TIGHT)
             t, f = np.asarray(traj.t), np.asarray(traj.force)
             h = (t[:, -1] - t[:, 0]) / (t.shape[1] - 1)
             simpson = h / 3 * (f[:, 0] + f[:, -1] + 4 * f[:, 1:-1:2].sum(1) + 2 * f[:, 2:-1:2].sum(1))
             net = out.impulse_repulsive - out.impulse_attractive
+            # Momentum: ∫F dt over the contact is -m*·v0·(1 + e) (the impulses are magnitudes).
+            momentum = float(contact.mass) * VELOCITIES * (1 + np.asarray(out.restitution))
+            np.testing.assert_allclose(net, momentum, rtol=1e-9)
             # Simpson is only O(h^1.25) accurate where F ~ t^(1/4) (Tsuji) at first touch.
             np.testing.assert_allclose(-simpson, net, rtol=2e-5)
             # Each phase on its own: the repulsive and attractive parts of the force, by the
