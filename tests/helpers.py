@@ -26,6 +26,11 @@ def hertz_contact_time_factor() -> float:
 
 @dataclasses.dataclass
 class Reference:
+    """A collision by scipy, in SI units. `separated`: δ returned to 0 within the time budget;
+    `final_speed`: the outward rate |v| when the integration ended (at separation, or at the end
+    of the budget). A collision that does not separate has `restitution` 0 and `contact_time`
+    NaN, and its `impulse_attractive` is ∫F dt from the force's turn to the end of the budget."""
+
     restitution: float
     restitution_no_attraction: float
     contact_time: float
@@ -34,12 +39,18 @@ class Reference:
     max_force: float
     impulse_repulsive: float
     impulse_attractive: float
+    separated: bool = True
+    final_speed: float = math.nan
 
 
-def reference_collision(mass, stiffness, damping, alpha, beta, gamma, v0, rtol=1e-12) -> Reference:
-    """Solve m δ'' = -K max(δ,0)^α - C max(δ,0)^β sign(v)|v|^γ (SI units) with scipy's DOP853,
-    integrating ∫F dt as a third state, with events at maximum overlap, at the force turning
-    attractive and at separation."""
+def reference_collision(
+    mass, stiffness, damping, alpha, beta, gamma, v0, rtol=1e-12, budget=1e3, method="DOP853"
+) -> Reference:
+    """Solve m δ'' = -K max(δ,0)^α - C max(δ,0)^β sign(v)|v|^γ (SI units) with scipy (`method`:
+    DOP853, or Radau for stiff, heavily damped collisions), integrating ∫F dt as a third state,
+    with events at maximum overlap, at the force turning attractive and at separation, for
+    `budget` times the time scale T = D/v0 (D = (m v0²/K)^(1/(1+α)); jaxcontact's
+    `max_scaled_time`). Collisions that do not separate within it are integrated to its end."""
 
     def force(d, v):
         dp = max(d, 0.0)
@@ -72,20 +83,21 @@ def reference_collision(mass, stiffness, damping, alpha, beta, gamma, v0, rtol=1
     scale_t = (mass * v0**2 / stiffness) ** (1 / (1 + alpha)) / v0
     sol = solve_ivp(
         rhs,
-        (0.0, 1e4 * scale_t),
+        (0.0, budget * scale_t),
         [0.0, v0, 0.0],
-        method="DOP853",
+        method=method,
         rtol=rtol,
         atol=[1e-14 * v0 * scale_t, 1e-14 * v0, 1e-16],
         events=[separation, attraction, turning],
         dense_output=True,
     )
-    assert sol.status == 1, "reference collision did not separate"
-    t_end = sol.t_events[0][0]
-    y_end = sol.y_events[0][0]
+    assert sol.status in (0, 1), f"reference collision failed: {sol.message}"
+    separated = sol.status == 1
+    t_end, y_end = (sol.t_events[0][0], sol.y_events[0][0]) if separated else (sol.t[-1], sol.y[:, -1])
     if len(sol.t_events[1]):
         t_rep, y_rep = sol.t_events[1][0], sol.y_events[1][0]
     else:
+        assert separated, "reference collision: the force never turned attractive"
         t_rep, y_rep = t_end, y_end
     t_turn = sol.t_events[2][0]
     # The largest repulsive force: a fine grid over the compression, then a bounded refinement.
@@ -100,14 +112,16 @@ def reference_collision(mass, stiffness, damping, alpha, beta, gamma, v0, rtol=1
         )
         best = max(best, -res.fun)
     return Reference(
-        restitution=-y_end[1] / v0,
+        restitution=-y_end[1] / v0 if separated else 0.0,
         restitution_no_attraction=-y_rep[1] / v0,
-        contact_time=t_end,
+        contact_time=t_end if separated else math.nan,
         repulsive_time=t_rep,
         max_overlap=sol.y_events[2][0][0],
         max_force=best,
         impulse_repulsive=-y_rep[2],
         impulse_attractive=y_end[2] - y_rep[2],
+        separated=bool(separated),
+        final_speed=abs(float(y_end[1])),
     )
 
 

@@ -9,9 +9,15 @@ class Outcome(enum.IntEnum):
 
     - `SEPARATED` (0): the answer. δ returned to 0 within the time budget
       (`max_scaled_time`), at a rebound speed the solve resolves (above 100·atol·v0).
-    - `CAPTURED` (1): the answer, a physical result: e = 0, and the times are those
-      simulated (lower bounds). Over-damped: the rebound does not bring δ back to 0 within
-      the time budget, or creeps back slower than the solve resolves.
+    - `CAPTURED` (1): the answer, a physical result: over-damped, the rebound does not bring δ
+      back to 0 within the time budget, or creeps back slower than the solve resolves. Its
+      restitution is 0 and it has no contact time (NaN); everything up to the instant the force
+      turns attractive is an answer as for a separated collision: the no-attraction restitution
+      (the rebound speed there, which DEM codes that end the contact there, as LAMMPS's
+      `limit_damping`, give the sphere), the repulsive time, δ_max, the peak force and the
+      impulses. The force always turns attractive before δ returns to 0, at any damping: on the
+      way out the rebound speed grows while the force is repulsive, and the force vanishes on a
+      creep speed that falls to 0 with the overlap.
     - `EXHAUSTED` (2): no answer; the float fields are NaN, with NaN derivatives. A solve
       ran out of its step budget (`max_steps` per phase) or overflowed before it could keep
       its tolerance. Raise `max_steps`.
@@ -22,6 +28,26 @@ class Outcome(enum.IntEnum):
       traced input outside the range the table serves (concrete ones raise `ValueError`).
 
     `Collision.separated` is `outcome == Outcome.SEPARATED`.
+
+    **Which fields hold a number, for each outcome** (SI units; "NaN" means no number is the
+    answer, and its derivatives are NaN or 0):
+
+    | field | SEPARATED | CAPTURED | EXHAUSTED, INVALID, OUTSIDE_TABLE |
+    |---|---|---|---|
+    | `restitution` | e = -v_end/v0 at δ = 0 | 0 | NaN |
+    | `restitution_no_attraction` | -v/v0 where the force first turns attractive (e if it never does) | the same: > 0 for any finite damping | NaN |
+    | `contact_time` | until δ = 0, s | NaN: it never ends within the budget at a resolved speed | NaN |
+    | `repulsive_time` | until the force first turns attractive (= `contact_time` if it never does), s | the same | NaN |
+    | `max_overlap` | δ_max, m | δ_max, m | NaN |
+    | `max_force` | the first peak of the repulsive force, N | the same | NaN |
+    | `impulse_repulsive` | m*·v0·(1 + e_rep), N s (e_rep: `restitution_no_attraction`) | the same | NaN |
+    | `impulse_attractive` | m*·v0·(e_rep - e), N s | m*·v0·e_rep: the attraction brings the rebound to rest | NaN |
+    | `separated` | True | False | False |
+    | `num_steps` | the solver's accepted steps (0 on the master path) | the same | the steps taken (0 where INVALID, on the master path) |
+
+    On the master path, a collision beyond the tabulated separation boundary is CAPTURED, with
+    the fields of the repulsive phase from the repulsive tables where they cover it, and NaN
+    with `OUTSIDE_TABLE` where they do not (docs/master.md).
     """
 
     SEPARATED = 0

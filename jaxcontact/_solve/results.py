@@ -20,10 +20,12 @@ class Collision(eqx.Module):
         the integration error would take outside (by about 1e-7 at the defaults, for nearly
         elastic or barely separating collisions) are clipped to it.
     - `restitution_no_attraction`: -v/v0 at the instant the force first turns attractive, the
-        convention of DEM codes that end the contact there. Equal to `restitution` when the force
-        never turns attractive.
-    - `contact_time`: the time from first touch until δ is back at 0, in s. Where `separated` is
-        False, the time simulated before the budget ran out (a lower bound).
+        convention of DEM codes that end the contact there (LAMMPS's `limit_damping`). Equal to
+        `restitution` when the force never turns attractive. A captured collision has one too
+        (> 0 at any finite damping: the force turns attractive before δ returns to 0).
+    - `contact_time`: the time from first touch until δ is back at 0, in s. NaN where the
+        collision is captured (it has no end: δ does not return to 0 within the time budget at a
+        resolved speed).
     - `repulsive_time`: the time until the force first turns attractive, in s; equal to
         `contact_time` when it never does.
     - `max_overlap`: the largest overlap δ_max, in m.
@@ -32,14 +34,16 @@ class Collision(eqx.Module):
     - `impulse_repulsive`, `impulse_attractive`: |∫F dt| over the repulsive and the attractive
         phases (the paper's eqs. 23-24), in N s, both ≥ 0. By Newton's second law they are m*
         times the velocity change over each phase; `impulse_repulsive - impulse_attractive`
-        = m*·v0·(1 + e).
+        = m*·v0·(1 + e). A captured collision's attractive phase brings its rebound to rest:
+        m*·v0·e_rep.
     - `separated`: whether δ returned to 0 within the time budget (`max_scaled_time`) with a
         rebound speed the solve resolves: one below 100·atol·v0 counts as not separated. (An
         over-damped overlap that creeps towards 0 without reaching it crosses 0 numerically once
         it is below atol, at a speed of the order of the error.) The same as
         `outcome == Outcome.SEPARATED`.
     - `outcome`: what became of the collision, an [`Outcome`][jaxcontact.Outcome] code (int32):
-        separated, captured (over-damped: e = 0 is the answer), the step budget exhausted (every
+        separated, captured (over-damped: e = 0 is the answer; its docstring tabulates which
+        fields hold a number for each outcome), the step budget exhausted (every
         float field NaN, and its derivatives), invalid input or outside the master table (NaN).
     - `num_steps`: the number of accepted solver steps, all phases together.
     """
