@@ -29,21 +29,22 @@ class Outcome(enum.IntEnum):
 
     `Collision.separated` is `outcome == Outcome.SEPARATED`.
 
-    **Which fields hold a number, for each outcome** (SI units; "NaN" means no number is the
-    answer, and its derivatives are NaN or 0):
+    **Which fields hold a number, for each outcome** (SI units; e_rep is
+    `restitution_no_attraction`; "NaN": no number is the answer; the last column is EXHAUSTED,
+    INVALID and OUTSIDE_TABLE):
 
-    | field | SEPARATED | CAPTURED | EXHAUSTED, INVALID, OUTSIDE_TABLE |
+    | field | SEPARATED | CAPTURED | no answer |
     |---|---|---|---|
     | `restitution` | e = -v_end/v0 at δ = 0 | 0 | NaN |
-    | `restitution_no_attraction` | -v/v0 where the force first turns attractive (e if it never does) | the same: > 0 for any finite damping | NaN |
-    | `contact_time` | until δ = 0, s | NaN: it never ends within the budget at a resolved speed | NaN |
-    | `repulsive_time` | until the force first turns attractive (= `contact_time` if it never does), s | the same | NaN |
-    | `max_overlap` | δ_max, m | δ_max, m | NaN |
+    | `restitution_no_attraction` | -v/v0 where the force turns attractive (or e) | the same, > 0 | NaN |
+    | `contact_time` | until δ = 0, s | NaN: it has no end | NaN |
+    | `repulsive_time` | until the force turns attractive, s | the same | NaN |
+    | `max_overlap` | δ_max, m | the same | NaN |
     | `max_force` | the first peak of the repulsive force, N | the same | NaN |
-    | `impulse_repulsive` | m*·v0·(1 + e_rep), N s (e_rep: `restitution_no_attraction`) | the same | NaN |
-    | `impulse_attractive` | m*·v0·(e_rep - e), N s | m*·v0·e_rep: the attraction brings the rebound to rest | NaN |
+    | `impulse_repulsive` | m*·v0·(1 + e_rep), N s | the same | NaN |
+    | `impulse_attractive` | m*·v0·(e_rep - e), N s | m*·v0·e_rep (brought to rest) | NaN |
     | `separated` | True | False | False |
-    | `num_steps` | the solver's accepted steps (0 on the master path) | the same | the steps taken (0 where INVALID, on the master path) |
+    | `num_steps` | accepted steps (0 on the master path) | the same | the steps taken |
 
     On the master path, a collision beyond the tabulated separation boundary is CAPTURED, with
     the fields of the repulsive phase from the repulsive tables where they cover it, and NaN
