@@ -26,7 +26,8 @@ def test_shapes(contact):
     for leaf in jax.tree.leaves(out):
         assert leaf.shape == (2, 2)
     flat = jc.collide(model, contact, V)
-    np.testing.assert_array_equal(out.restitution.reshape(-1), flat.restitution)
+    # Another shape is another compiled program: equal to rounding, not bit for bit.
+    np.testing.assert_allclose(out.restitution.reshape(-1), flat.restitution, rtol=1e-12)
     scalar = jc.collide(model, contact, 1.0)
     assert scalar.restitution.shape == ()
     np.testing.assert_allclose(scalar.restitution, flat.restitution[1], rtol=1e-11)
@@ -124,12 +125,15 @@ def test_float32_within_documented_accuracy(contact):
 
 
 def test_default_tolerance_accuracy(contact):
-    """The defaults (rtol 1e-8) against the closed forms, at the accuracy the README states."""
+    """The defaults (rtol 1e-8, atol 1e-10) against the closed forms, at the accuracy the docs state
+    (docs/solve.md, "Accuracy": restitution within about 1e-8 of a tight solve). Measured: the
+    linear spring-dashpot's e off by 9.3e-9, Hertz's by 1.4e-9 (x86_64); the bounds are 3 times
+    those."""
     e = 0.7
     lsd = jc.collide(jc.LinearSpringDashpot.from_restitution(e, 2e6, contact), contact, V)
-    np.testing.assert_allclose(lsd.restitution, e, atol=1e-6)
+    np.testing.assert_allclose(lsd.restitution, e, rtol=0, atol=3e-8)
     hertz = jc.collide(jc.Hertz(), contact, V)
-    np.testing.assert_allclose(hertz.restitution, 1.0, atol=1e-6)
+    np.testing.assert_allclose(hertz.restitution, 1.0, rtol=0, atol=5e-9)
 
 
 def test_bundled_tables(materials):

@@ -1,4 +1,5 @@
-"""`jaxcontact reproduce`: the report's verdicts pinned to the outcome of comparing with the paper,
+"""`jaxcontact reproduce`: the report's verdicts against the paper's claims (decided from its tables,
+its stated facts and scipy),
 each figure's pure `verdict` on synthetic values, and the measured numbers against independent
 computations (scipy solves written from EQUATIONS.md, closed forms, quadratures of `trajectory`,
 direct `collide` calls, the paper's own tables).
@@ -17,23 +18,12 @@ import numpy as np
 import pytest
 
 from helpers import effective, reference_collision
+import jaxcontact as jc
 from jaxcontact._apps.reproduce import fig02, fig05, fig06, fig07, fig08, fig09, fig10, fig11, fig12
 
 DATA = pathlib.Path(__file__).parent.parent / "jaxcontact" / "data"
 POINTS = 24
 UNITS = {u.FIGURE: u for u in (fig02, fig05, fig06, fig07, fig08, fig09, fig10, fig11, fig12)}
-# The outcome of comparing with the paper, as the baseline report (120 points per curve) gives it.
-VERDICTS = {
-    "Fig. 2": "agrees",
-    "Fig. 5": "cannot be checked",
-    "Fig. 6": "agrees",
-    "Fig. 7": "agrees",
-    "Fig. 8": "agrees",
-    "Fig. 9": "differs",
-    "Fig. 10": "agrees",
-    "Fig. 11": "agrees",
-    "Fig. 12": "differs",
-}
 
 
 def _rows(name):
@@ -105,12 +95,161 @@ def test_outputs_complete(reproduction):
         assert "ASSUMPTIONS" in text.upper() and "25.4 mm" in text and "E = 1.5 GPa" in text
 
 
-def test_verdicts_as_in_the_baseline_report(reproduction):
-    """Each figure's verdict is the one the full reproduction gives (Fig. 9 and Fig. 12 differ from
-    the paper), and each is its unit's pure `verdict` of the values the reproduction returns."""
-    assert {c.figure: c.verdict for c in reproduction.checks} == VERDICTS
+def _r_squared(x, y):
+    """R² of the least-squares line through (x, y)."""
+    x, y = np.asarray(x), np.asarray(y)
+    fit = np.polyval(np.polyfit(x, y, 1), x)
+    return 1 - np.sum((y - fit) ** 2) / np.sum((y - y.mean()) ** 2)
+
+
+def _attractive_fraction(ref):
+    return 1 - ref.repulsive_time / ref.contact_time
+
+
+def _expected_verdicts(reproduction):
+    """Each figure's verdict as the paper's claim (each unit's CLAIM, /work/shared/paper/EQUATIONS.md)
+    decides it: from the paper's tables, the facts it states (eq. 8: e does not depend on v0 at
+    n = 0.4, rises below and falls above; Λ ∝ μ and e falls as Λ grows) and scipy solves written
+    from EQUATIONS.md, never from the reproduction's own `verdict` functions. The KK and TS stand-ins'
+    damping (the paper does not give its own) is the reproduction's; that they are least-squares
+    optima is tested below. Each claim is checked at the ends of its velocity range, where the
+    margins are widest."""
+    stand = reproduction.values.stand_ins
+    expected = {}
+    # Fig. 2: KK (β = 1/2) and TS (β = 1/4) damp as δ^β with β < α = 3/2, so near δ = 0 the dashpot
+    # outweighs the spring and every damped contact turns attractive before it ends, the more so the
+    # heavier the damping; the elastic contact (no dashpot) never attracts.
+    mass, stiffness = _pp("SS")
+    holds = True
+    for name, levels, beta in (
+        ("KK", reproduction.values.fig02.kk, 0.5),
+        ("TS", reproduction.values.fig02.ts, 0.25),
+    ):
+        fractions = []
+        for e, level in zip(fig02.LEVELS[1:], levels[1:], strict=True):
+            ref = reference_collision(mass, stiffness, level.damping, 1.5, beta, 1.0, 1.0, rtol=1e-10)
+            assert ref.restitution == pytest.approx(e, abs=1e-6), (name, e)  # the level is reached
+            fractions.append(_attractive_fraction(ref))
+        holds &= all(f > 0 for f in fractions) and bool(np.all(np.diff(fractions) > 0))
+    expected["Fig. 2"] = "agrees" if holds else "differs"
+    # Fig. 5: the paper gives neither its measured points nor its KK/TS parameters.
+    expected["Fig. 5"] = "cannot be checked"
+    # Fig. 6: our repulsive time falls with v0, KK's and TS's are shorter, the times until δ = 0
+    # agree within 10 % (`CONTACT_TIME_TOLERANCE`).
+    holds = True
+    for x in reproduction.values.fig06.materials:
+        mass, stiffness = _pp(x.abbr)
+        ours = jc.particle_particle_parameters()[x.abbr]
+        times = []
+        for v0 in (float(x.curves.ours.v0[0]), float(x.curves.ours.v0[-1])):
+            refs = [
+                reference_collision(mass, stiffness, 4 * math.pi * ours.mu, 1.5, 1.0, ours.n, v0, rtol=1e-10),
+                reference_collision(
+                    mass, stiffness, _damping(stand, "KK", x.abbr), 1.5, 0.5, 1.0, v0, rtol=1e-10
+                ),
+                reference_collision(
+                    mass, stiffness, _damping(stand, "TS", x.abbr), 1.5, 0.25, 1.0, v0, rtol=1e-10
+                ),
+            ]
+            times.append(refs[0].repulsive_time)
+            holds &= all(r.repulsive_time < refs[0].repulsive_time for r in refs[1:])
+            holds &= all(
+                abs(r.contact_time / refs[0].contact_time - 1) < fig06.CONTACT_TIME_TOLERANCE
+                for r in refs[1:]
+            )
+        holds &= times[1] < times[0]
+    expected["Fig. 6"] = "agrees" if holds else "differs"
+    # Fig. 7: every Table 3 n exceeds 0.4, so by eq. 8 every curve falls with v0.
+    n_wall = [float(TABLE3[k]["n_l"]) for k in TABLE1]
+    expected["Fig. 7"] = "agrees" if all(n > 0.4 for n in n_wall) else "differs"
+    # Fig. 8: the μ ordering (Λ ∝ μ) and the trend signs and invariance at n = 0.4 (eq. 8) hold exactly;
+    # scipy decides the linearity at n = 1.5 over 0.8-2.6 m/s and whether each pair of successive
+    # large-n curves crosses in 1.1-1.5 m/s (`CROSSING_RANGE`, about the paper's v_y = 1.3 m/s).
+    v = np.linspace(0.8, 2.6, 7)
+    r2 = _r_squared(v, [_wall_reference("LCS", 1.35e5, 1.5, x).restitution for x in v])
+    ns = (1.5, 1.72, 2.0, 2.5, 3.0)
+    ends = {x: [_wall_reference("LCS", 1.35e5, n, x).restitution for n in ns] for x in fig08.CROSSING_RANGE}
+    low, high = fig08.CROSSING_RANGE
+    crossing = all(
+        (ends[low][i + 1] - ends[low][i]) * (ends[high][i + 1] - ends[high][i]) < 0
+        for i in range(len(ns) - 1)
+    )
+    expected["Fig. 8"] = "agrees" if r2 > 0.99 and crossing else "differs"
+    # Fig. 9: n > 1 exactly above 90 HV, by Table 1's hardness and Table 3's n (PP: 48 HV, n = 0.21,
+    # Section 5.1.2): aluminium, softer than 90 HV with n > 1, is an exception.
+    hv = {k: float(r["hardness_vickers"]) for k, r in TABLE1.items()} | {"PP": 48.0}
+    n = {k: float(TABLE3[k]["n_l"]) for k in hv}
+    x, y = np.log10(list(hv.values())), np.array(list(n.values()))
+    grows = np.polyfit(x, y, 1)[0] > 0
+    exceptions = [k for k in hv if (hv[k] > fig09.THRESHOLD_HV) != (n[k] > 1)]
+    expected["Fig. 9"] = "agrees" if grows and not exceptions else "differs"
+    # Fig. 10: PP's n = 0.21 < 0.4, so by eq. 8 its restitution rises with v0; scipy's slope at
+    # 3 m/s over that at 0.05 m/s (one step of 0.13 m/s) is under `LEVELS_OFF`.
+    pp = _sphere(ASSUMED["PP"])
+    e = [_wall_reference("PP", 5.39e3, 0.21, x, sphere=pp).restitution for x in (0.05, 0.18, 2.87, 3.0)]
+    expected["Fig. 10"] = (
+        "agrees" if 0.21 < 0.4 and (e[3] - e[2]) / (e[1] - e[0]) < fig10.LEVELS_OFF else "differs"
+    )
+    # Fig. 11: at 0.5 m/s ours attracts for a shorter part of the contact than KK and TS (SS, BR),
+    # within 30 % of them for lead. (The peak attractive forces are checked in the report only.)
+    holds = True
+    for abbr in fig11.MATERIALS:
+        mass, stiffness = _pp(abbr)
+        ours = jc.particle_particle_parameters()[abbr]
+        mine = _attractive_fraction(
+            reference_collision(mass, stiffness, 4 * math.pi * ours.mu, 1.5, 1.0, ours.n, 0.5, rtol=1e-10)
+        )
+        for name, beta in (("KK", 0.5), ("TS", 0.25)):
+            theirs = _attractive_fraction(
+                reference_collision(
+                    mass, stiffness, _damping(stand, name, abbr), 1.5, beta, 1.0, 0.5, rtol=1e-10
+                )
+            )
+            if abbr in fig11.SIMILAR_DURATION:
+                holds &= abs(mine / theirs - 1) < fig11.SIMILAR
+            else:
+                holds &= mine < theirs
+    expected["Fig. 11"] = "agrees" if holds else "differs"
+    # Fig. 12: P_rep similar (within 10 %) for all three models and P_att ours under half KK's and
+    # TS's, at both ends of brass's range.
+    mass, stiffness = _pp("BR")
+    holds = True
+    for v0 in (
+        float(reproduction.values.fig12.curves.ours.v0[0]),
+        float(reproduction.values.fig12.curves.ours.v0[-1]),
+    ):
+        ours = reference_collision(mass, stiffness, 4 * math.pi * 2.75e6, 1.5, 1.0, 0.96, v0, rtol=1e-11)
+        for name, beta in (("KK", 0.5), ("TS", 0.25)):
+            theirs = reference_collision(
+                mass, stiffness, _damping(stand, name, "BR"), 1.5, beta, 1.0, v0, rtol=1e-11
+            )
+            holds &= abs(theirs.impulse_repulsive / ours.impulse_repulsive - 1) < fig12.SIMILAR
+            holds &= ours.impulse_attractive < fig12.MUCH_SMALLER * theirs.impulse_attractive
+    expected["Fig. 12"] = "agrees" if holds else "differs"
+    return expected
+
+
+def _damping(stand, name, dataset):
+    return float(stand.fit(name, dataset).model.damping)
+
+
+def test_verdicts_follow_from_the_papers_claims(reproduction):
+    """Each figure's verdict is the one the paper's claim implies (`_expected_verdicts`: from the
+    paper's tables, its stated facts and scipy, not from the reproduction): Fig. 9 (aluminium) and
+    Fig. 12 (the stand-ins' repulsive impulses) differ from the paper, Fig. 5 cannot be checked. The
+    report states each, and each is its unit's pure `verdict` of the values the reproduction
+    returns."""
+    expected = _expected_verdicts(reproduction)
+    # What the paper's tables alone decide.
+    assert (expected["Fig. 5"], expected["Fig. 7"], expected["Fig. 9"]) == (
+        "cannot be checked",
+        "agrees",
+        "differs",
+    )
+    assert {c.figure: c.verdict for c in reproduction.checks} == expected
+    counts = {v: list(expected.values()).count(v) for v in ("agrees", "cannot be checked", "differs")}
     md = (reproduction.out / "report.md").read_text(encoding="utf-8")
-    assert "Verdicts: 6 agrees, 1 cannot be checked, 2 differs." in md
+    assert "Verdicts: {} agrees, {} cannot be checked, {} differs.".format(*counts.values()) in md
     for check in reproduction.checks:
         values = reproduction.values.figure(check.figure)
         assert values is getattr(reproduction.values, UNITS[check.figure].STEM)
@@ -244,7 +383,9 @@ def test_invariance_at_n_04(reproduction):
     assert v8.spread_n04 < 1e-7
     for i in (0, -1):
         ref = _wall_reference("LCS", 1.35e5, 0.4, float(v8.invariance.v0[i]))
-        assert v8.invariance.restitution[i] == pytest.approx(ref.restitution, abs=1e-6)  # documented accuracy
+        # At the defaults restitution is within about 2e-8 of exact (README). Measured (x86_64):
+        # 1.05e-8 off scipy at both ends; the bound is 3 times that.
+        assert v8.invariance.restitution[i] == pytest.approx(ref.restitution, rel=0, abs=3e-8)
     # Independently of us: the scipy restitutions at 0.01 and 10 m/s agree too.
     a, b = (_wall_reference("LCS", 1.35e5, 0.4, v).restitution for v in (0.01, 10.0))
     assert abs(a - b) < 1e-7
@@ -256,7 +397,8 @@ def test_trend_signs_per_material(reproduction):
         mu, n = float(TABLE3[x.abbr]["mu"]), float(TABLE3[x.abbr]["n_l"])
         low, high = (_wall_reference(x.abbr, mu, n, v).restitution for v in (0.8, 2.6))
         assert x.trend == np.sign(high - low) == -1
-        assert (x.e_low, x.e_high) == pytest.approx((low, high), abs=1e-6)
+        # Measured (x86_64): at most 2.9e-8 off scipy (AC at 2.6 m/s); the bound is 3 times that.
+        assert (x.e_low, x.e_high) == pytest.approx((low, high), rel=0, abs=9e-8)
     pp = _sphere(ASSUMED["PP"])
     low, high = (_wall_reference("PP", 5.39e3, 0.21, v, sphere=pp).restitution for v in (0.05, 3.0))
     assert reproduction.values.fig10.trend == np.sign(high - low) == 1
@@ -323,9 +465,12 @@ def test_fig12_impulses_against_scipy(reproduction):
         ours = reference_collision(mass, stiffness, 4 * math.pi * 2.75e6, 1.5, 1.0, 0.96, v0, rtol=1e-11)
         theirs = reference_collision(mass, stiffness, kk, 1.5, 0.5, 1.0, v0, rtol=1e-11)
         for c, ref in ((v12.curves.ours, ours), (v12.curves.kk, theirs)):
-            assert c.impulse_repulsive[i] == pytest.approx(ref.impulse_repulsive, rel=1e-6)
-            # Absolute, at the documented accuracy (1e-6) of the momentum m*·v0: ours' is tiny.
-            assert c.impulse_attractive[i] == pytest.approx(ref.impulse_attractive, abs=1e-6 * mass * v0)
+            # At the defaults. Measured (x86_64): P_rep at most 2.3e-8 relative off scipy, P_att
+            # 5.8e-9·m*·v0 (absolute: ours' is tiny); the bounds are 3 times those.
+            assert c.impulse_repulsive[i] == pytest.approx(ref.impulse_repulsive, rel=7e-8)
+            assert c.impulse_attractive[i] == pytest.approx(
+                ref.impulse_attractive, rel=0, abs=2e-8 * mass * v0
+            )
         ratio = v12.curves.ours.impulse_attractive[i] / v12.curves.kk.impulse_attractive[i]
         assert ratio == pytest.approx(ours.impulse_attractive / theirs.impulse_attractive, rel=0.05, abs=1e-4)
 
@@ -344,7 +489,8 @@ def test_stand_ins_are_least_squares_optima(reproduction):
     assert np.array_equal(v, np.asarray(stand.fit("TS", "BR").v0)[mask])
     for x, e in ((v[0], target[0]), (v[-1], target[-1])):
         ours = reference_collision(mass, stiffness, 4 * math.pi * 2.75e6, 1.5, 1.0, 0.96, x, rtol=1e-11)
-        assert e == pytest.approx(ours.restitution, abs=1e-6)
+        # Measured (x86_64): 1.9e-8 off scipy at 0.02 m/s; the bound is 3 times that.
+        assert e == pytest.approx(ours.restitution, rel=0, abs=6e-8)
     for name, beta in (("KK", 0.5), ("TS", 0.25)):
         fit = stand.fit(name, "BR")
         assert bool(fit.converged)
@@ -378,8 +524,12 @@ def test_fig2_attractive_fraction_against_scipy(reproduction):
     v2 = reproduction.values.fig02
     level = v2.kk[fig02.LEVELS.index(0.5)]
     ref = reference_collision(mass, stiffness, level.damping, 1.5, 0.5, 1.0, 1.0, rtol=1e-11)
-    assert ref.restitution == pytest.approx(0.5, abs=1e-6)
-    assert level.attractive_fraction == pytest.approx(1 - ref.repulsive_time / ref.contact_time, abs=1e-6)
+    # Measured (x86_64): the calibrated damping gives e = 0.5 + 3e-11 in scipy, and the attractive
+    # fraction 8.4e-10 off scipy's; the bounds are 10 and 3 times those (a fit's stopping point moves).
+    assert ref.restitution == pytest.approx(0.5, rel=0, abs=3e-10)
+    assert level.attractive_fraction == pytest.approx(
+        1 - ref.repulsive_time / ref.contact_time, rel=0, abs=3e-9
+    )
     assert v2.kk[0].attractive_fraction == 0.0 and v2.ts[0].attractive_fraction == 0.0
 
 
