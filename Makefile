@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP_RUN := $(VENV)/.installed-run
 STAMP_TEST := $(VENV)/.installed-test
 
-.PHONY: demo test test-fast bench lint format clean docs lammps-plugin
+.PHONY: demo test test-fast test-isa bench lint format clean docs lammps-plugin
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -35,6 +35,17 @@ SLOW_FIRST := tests/test_notebooks.py tests/test_posterior_sbc.py tests/test_pos
 TESTS := $(SLOW_FIRST) $(filter-out $(SLOW_FIRST),$(sort $(wildcard tests/test_*.py)))
 
 test: $(STAMP_TEST) lint docs
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile $(TESTS)
+
+# The tests (not lint or docs) with XLA's CPU code limited to an instruction set, as on another CPU:
+# `make test-isa ISA=SSE4_2`. This jaxlib accepts SSE4_2, AVX, AVX2 and AVX512 (default AVX2; a level
+# above the CPU's own changes nothing, and an unknown name is only warned about, "Unknown CPU ISA").
+# A test that depends on the last bits of vector code fails here. The run keeps its own JAX
+# compilation cache (XLA_FLAGS is part of JAX's cache key too, but a folder of its own leaves no doubt).
+ISA ?= AVX2
+test-isa: $(STAMP_TEST)
+	XLA_FLAGS="$(strip --xla_cpu_max_isa=$(ISA) $(XLA_FLAGS))" \
+	JAX_COMPILATION_CACHE_DIR="$(CURDIR)/.pytest_cache/jax-compilation-isa-$(ISA)" \
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile $(TESTS)
 
 # The inner loop (under 3 minutes on 2 cores): the unit tests, without the notebooks, the full
