@@ -94,9 +94,14 @@ def collide(
         the non-Newtonian dashpot, Kuwabara-Kono, Tsuji, Lee-Herrmann and the linear
         spring-dashpot, and any model with their exponents (a `PowerLaw`, say: tables are found
         by exponents), inside the tables' range of Λ (and n). Above the tabulated separation
-        boundary it reports `separated=False` with e = 0; elsewhere outside the range nothing is
-        extrapolated: concrete inputs raise `ValueError`, traced ones give NaN with
-        `separated=False`. `num_steps` is 0; `chunk_size`, `mesh` and solver options do not apply.
+        boundary the collision is captured (`Outcome.CAPTURED`, as on the ODE path): e = 0, no
+        contact time (NaN), and the repulsive phase's fields (no-attraction restitution,
+        repulsive time, δ_max, peak force, both impulses) from a second table that runs from
+        below the boundary to log10 Λ = 3 (for the non-Newtonian dashpot, n from 0.2 to 0.95,
+        to a lower edge at n < 0.5), to the same accuracy. Elsewhere outside the tables,
+        including beyond that second table, nothing is extrapolated: concrete inputs raise
+        `ValueError`, traced ones give NaN in every field with `Outcome.OUTSIDE_TABLE`.
+        `num_steps` is 0; `chunk_size`, `mesh` and solver options do not apply.
     - `**solver_options`: fields of [`SolverOptions`][] (`rtol`, `atol`, `solver`,
         `max_steps`, `max_scaled_time`).
 

@@ -49,13 +49,25 @@ REFERENCE = dict(TIGHT, max_steps=16384)
 
 
 @jax.jit
-def _ode(alpha, beta, gamma, damping, stiffness, v0):
-    """The same collisions as `PowerLaw` models with traced exponents: one compilation for all."""
+def _ode(alpha, beta, gamma, damping, stiffness, v0, budget=1e3):
+    """The same collisions as `PowerLaw` models with traced exponents (and time budget, in T): one
+    compilation for all."""
 
     def one(a, b, g, c, k, v):
-        return jc.collide(jc.PowerLaw(a, b, g, c, k), CONTACT, v, **REFERENCE)
+        return jc.collide(jc.PowerLaw(a, b, g, c, k), CONTACT, v, **REFERENCE, max_scaled_time=budget)
 
     return jax.vmap(one)(alpha, beta, gamma, damping, stiffness, v0)
+
+
+def _reference(args, budget=1e3):
+    """`_ode` at the concatenated `args` ((α, β, γ, C, K, v0) arrays), padded to the fresh
+    fixture's length so that it compiles once."""
+    args = [jnp.concatenate(a) for a in zip(*args, strict=True)]
+    size = args[0].shape[0]
+    assert size <= REFERENCE_SIZE
+    padded = [jnp.concatenate([a, jnp.broadcast_to(a[-1:], (REFERENCE_SIZE - size,))]) for a in args]
+    out = _ode(*padded, jnp.asarray(budget, float))
+    return jax.tree.map(lambda a: a[:size], out)
 
 
 def _as_power_law(model, x):
@@ -65,6 +77,7 @@ def _as_power_law(model, x):
 
 
 COUNT = 256
+REFERENCE_SIZE = COUNT * len(TABLES)
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +90,7 @@ def fresh():
         model = _models_at(name, x, n, CONTACT, v0)
         cases[name] = (model, v0)
         args.append((*_as_power_law(model, x), jnp.asarray(v0)))
-    slow = _ode(*(jnp.concatenate(a) for a in zip(*args, strict=True)))
+    slow = _reference(args)
     out = {}
     for k, (name, (model, v0)) in enumerate(cases.items()):
         fast = jax.vmap(lambda m, v: jc.collide(m, CONTACT, v, method="master"))(model, jnp.asarray(v0))
@@ -203,6 +216,121 @@ def test_outside_the_tables_raises_or_flags():
     assert np.isfinite(float(traced.restitution[0])) and np.isnan(float(traced.restitution[1]))
 
 
+# The ODE references beyond the separation boundary run with a short time budget: the fields of the
+# repulsive phase end within a few T and do not depend on it (the attractive phase, which a
+# captured collision creeps through for hundreds of T at the default budget, can run out of steps).
+CAPTURED_BUDGET = 20.0
+REPULSIVE = ("restitution_no_attraction", "repulsive_time", "max_overlap", "max_force")
+
+
+def _check_captured(fast, slow, v0):
+    """The master path's captured collisions against tight ODE solves: e_rep within 1e-7, the
+    repulsive time and overlap within 1e-5 relative, the peak force within 2e-3, the impulses
+    from them exactly; e = 0, no contact time, outcome CAPTURED, on both paths."""
+    for out in (fast, slow):
+        assert np.all(np.asarray(out.outcome) == jc.Outcome.CAPTURED)
+        assert np.all(np.asarray(out.restitution) == 0.0) and np.all(np.isnan(np.asarray(out.contact_time)))
+    e_fast, e_slow = np.asarray(fast.restitution_no_attraction), np.asarray(slow.restitution_no_attraction)
+    np.testing.assert_allclose(e_fast, e_slow, atol=1e-7, rtol=0)
+    for field, tol in (("repulsive_time", 1e-5), ("max_overlap", 1e-5), ("max_force", 2e-3)):
+        got, ref = np.asarray(getattr(fast, field)), np.asarray(getattr(slow, field))
+        np.testing.assert_allclose(got, ref, rtol=tol, err_msg=field)
+    momentum = CONTACT.mass * np.asarray(v0)
+    np.testing.assert_allclose(fast.impulse_repulsive, momentum * (1 + e_fast), rtol=1e-14)
+    np.testing.assert_allclose(fast.impulse_attractive, momentum * e_fast, rtol=1e-14)
+    np.testing.assert_allclose(slow.impulse_attractive, momentum * e_slow, rtol=1e-12)
+    np.testing.assert_allclose(
+        fast.impulse_attractive, slow.impulse_attractive, atol=1e-7 * momentum.max(), rtol=0
+    )
+
+
+def _beyond_points(seed=32):
+    """{(name, n): log10 Λ} from just past the separation boundary (where the master path calls a
+    collision captured) to the repulsive table's upper edge, random between: 128 per
+    fixed-exponent table, 96 at each of eight n from the table's lower end, 0.2, to 0.88 (above
+    about 0.9 the boundary lies beyond the repulsive table's top, log10 Λ = 3)."""
+    from jaxcontact._master.evaluate import BOUNDARY_TOLERANCE
+
+    rng = np.random.default_rng(seed)
+    points = {}
+    for name, table in TABLES.items():
+        rep = table.repulsive
+        many = name != "NonNewtonianDashpot"
+        for n in [None] if many else [0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.75, 0.88]:
+            nn = None if n is None else jnp.asarray(n)
+            lo = float(table.separation_boundary(nn)) + BOUNDARY_TOLERANCE + 1e-3
+            hi = float(rep.log_lam_bounds(nn)[1]) - 1e-9
+            count = 128 if many else 96
+            points[name, n] = np.concatenate([[lo, hi], rng.uniform(lo, hi, count - 2)])
+    return points
+
+
+@pytest.fixture(scope="module")
+def beyond():
+    """At every point of `_beyond_points`, at random v0 from 1e-3 to 50 m/s: the master path's
+    and the ODE path's collisions (one call of the shared, compiled reference)."""
+    cases, args = {}, []
+    for (name, n), x in _beyond_points().items():
+        v0 = np.exp(np.random.default_rng(7).uniform(np.log(1e-3), np.log(50.0), x.size))
+        model = _models_at(name, x, None if n is None else np.full(x.shape, n), CONTACT, v0)
+        cases[name, n] = (model, v0)
+        args.append((*_as_power_law(model, x), jnp.asarray(v0)))
+    slow = _reference(args, CAPTURED_BUDGET)
+    out, start = {}, 0
+    for key, (model, v0) in cases.items():
+        fast = jax.vmap(lambda m, v: jc.collide(m, CONTACT, v, method="master"))(model, jnp.asarray(v0))
+        size = v0.size
+        out[key] = (fast, jax.tree.map(lambda a, s=start, z=size: a[s : s + z], slow), v0)
+        start += size
+    return out
+
+
+@pytest.mark.parametrize("key", list(_beyond_points()), ids=lambda k: f"{k[0]}-{k[1]}")
+def test_master_matches_the_ode_beyond_the_separation_boundary(beyond, key):
+    """Beyond the separation boundary, from just past it to the repulsive table's edge (log10 Λ =
+    3, lower at n < 0.5), at random points: every field of the master path's captured collisions
+    against tight ODE solves, as `_check_captured` says."""
+    fast, slow, v0 = beyond[key]
+    _check_captured(fast, slow, v0)
+
+
+def _lsd(log_lam, v0=1.0, k=3e5):
+    """A linear spring-dashpot (K = `k` N/m) on CONTACT with group log10 Λ = `log_lam` (Λ = 2ζ,
+    ζ the damping ratio): Λ = C/√(K m*) for this model."""
+    m = CONTACT.mass
+    return jc.LinearSpringDashpot.from_damping(10.0**log_lam * np.sqrt(k * m), stiffness=k)
+
+
+def test_the_linear_spring_dashpot_beyond_critical_damping_has_its_closed_form():
+    """Over-damped (ζ > 1), the linear spring-dashpot's overlap is δ = (v0/b) e^{-at} sinh bt, with
+    a = ζω, b = ω√(ζ² - 1), ω = √(K/m*); its force Kδ + Cv vanishes at t* with tanh bt* =
+    2ab/(a² + b²), and e_rep = -e^{-at*}(cosh bt* - (a/b) sinh bt*); the deepest overlap is at
+    tanh bt = b/a; the largest force is C·v0, at touch. The master path against these from just
+    past the tabulated boundary (Λ = 1.97, ζ = 0.99, is the boundary of the ODE's resolution; the
+    closed form holds from ζ = 1) to Λ = 1000."""
+    table = TABLES["LinearSpringDashpot"]
+    lo = max(float(table.separation_boundary()) + 0.011, np.log10(2.0) + 1e-6)
+    log_lam = np.concatenate([[lo], np.linspace(0.32, 3.0, 12)])
+    v0 = np.geomspace(0.01, 20.0, log_lam.size)
+    k, m = 3e5, CONTACT.mass
+    models = [_lsd(x, v, k) for x, v in zip(log_lam, v0, strict=True)]
+    fast = [jc.collide(model, CONTACT, v, method="master") for model, v in zip(models, v0, strict=True)]
+    omega = np.sqrt(k / m)
+    zeta = 10.0**log_lam / 2
+    a, b = zeta * omega, omega * np.sqrt(zeta**2 - 1)
+    t_star = np.arctanh(2 * a * b / (a**2 + b**2)) / b
+    e_rep = -np.exp(-a * t_star) * (np.cosh(b * t_star) - a / b * np.sinh(b * t_star))
+    t_max = np.arctanh(b / a) / b
+    overlap = v0 / b * np.exp(-a * t_max) * np.sinh(b * t_max)
+    force = 10.0**log_lam * np.sqrt(k * m) * v0
+    got = {f: np.array([float(getattr(c, f)) for c in fast]) for f in REPULSIVE}
+    np.testing.assert_allclose(got["restitution_no_attraction"], e_rep, atol=1e-7, rtol=0)
+    np.testing.assert_allclose(got["repulsive_time"], t_star, rtol=1e-5)
+    np.testing.assert_allclose(got["max_overlap"], overlap, rtol=1e-5)
+    np.testing.assert_allclose(got["max_force"], force, rtol=2e-3)
+    assert all(int(c.outcome) == jc.Outcome.CAPTURED and float(c.restitution) == 0.0 for c in fast)
+
+
 @pytest.mark.parametrize(
     "name, n, above",
     [
@@ -210,15 +338,17 @@ def test_outside_the_tables_raises_or_flags():
         ("Tsuji", None, 0.05),
         ("LeeHerrmann", None, 0.05),
         ("KuwabaraKono", None, 0.3),
+        ("NonNewtonianDashpot", 0.2, 0.05),
         ("NonNewtonianDashpot", 0.3, 0.05),
-        ("NonNewtonianDashpot", 0.9, 0.1),
+        ("NonNewtonianDashpot", 0.88, 0.05),
     ],
 )
 def test_beyond_the_separation_boundary_it_says_so(name, n, above):
-    """Above the tabulated boundary the master path reports `separated` False and e = 0, as a
-    tight ODE solve does (the linear spring-dashpot's boundary is Λ = 2 exactly, less the
-    resolution: e = exp(-πΛ/√(4 - Λ²)) falls below 1e-8 of v0 there); between the range served
-    and the boundary it refuses."""
+    """Above the tabulated boundary the master path reports the collision captured, as a tight
+    ODE solve does, with every field: e = 0, no contact time, the repulsive phase's fields and
+    the impulses from its repulsive table (the linear spring-dashpot's boundary is Λ = 2 exactly,
+    less the resolution: e = exp(-πΛ/√(4 - Λ²)) falls below 1e-8 of v0 there); between the range
+    served and the boundary it refuses; beyond its repulsive table too."""
     table = TABLES[name]
     nn = None if n is None else jnp.asarray(n)
     boundary = float(table.separation_boundary(nn))
@@ -226,14 +356,104 @@ def test_beyond_the_separation_boundary_it_says_so(name, n, above):
         lam = 10**boundary
         assert 1e-9 < np.exp(-np.pi * lam / np.sqrt(4 - lam**2)) < 1.1e-8 and lam < 2
     model = _model_at(name, boundary + above, n)
-    fast = jc.collide(model, CONTACT, 1.0, method="master")
-    slow = jc.collide(model, CONTACT, 1.0, **REFERENCE)
-    assert not bool(fast.separated) and float(fast.restitution) == 0.0
-    assert not bool(slow.separated) or float(slow.restitution) <= 1e-8
+    fast = jc.collide(model, CONTACT, jnp.ones(1), method="master")
+    x = np.array([boundary + above])
+    args = [(*_as_power_law(model, x), jnp.ones(1))]
+    slow, default = _reference(args, CAPTURED_BUDGET), _reference(args)
+    # (At the default budget, just past the boundary, the attractive phase may run out of steps.)
+    assert not bool(default.separated[0]) or float(default.restitution[0]) <= 1e-8
+    _check_captured(fast, slow, np.ones(1))
     top = float(table.log_lam_bounds(nn)[1])
     inside = _model_at(name, 0.5 * (top + boundary), n)
     with pytest.raises(ValueError, match="stops separating above"):
         jc.collide(inside, CONTACT, 1.0, method="master")
+    far = _model_at(name, float(table.repulsive.log_lam_bounds(nn)[1]) + 0.01, n)
+    with pytest.raises(ValueError, match="its repulsive table the captured collisions beyond up to"):
+        jc.collide(far, CONTACT, 1.0, method="master")
+
+
+def test_beyond_the_repulsive_table_it_refuses():
+    """Beyond the repulsive table (log10 Λ above its edge, or n above 0.95, where the boundary
+    lies beyond log10 Λ = 3: at the table's end n = 3 it is 10) the master path raises for
+    concrete inputs, and under jit gives NaN for every field (and its derivative), with
+    Outcome.OUTSIDE_TABLE; and one call across the boundary gives each collision its own."""
+    n3 = _model_at("NonNewtonianDashpot", 10.5, 3.0)
+    with pytest.raises(ValueError, match="repulsive table covers the captured collisions beyond only for n"):
+        jc.collide(n3, CONTACT, 1.0, method="master")
+    kk = jc.KuwabaraKono(float(_model_at("KuwabaraKono", 2.5, None).damping))  # log10 Λ = 2.5 at 1 m/s
+    # Kuwabara-Kono's Λ grows as v0^(1/5): log10 Λ = 1.6 (separated), 2.5 (captured), 3.2 (beyond).
+    v0 = jnp.array([10 ** (5 * (1.6 - 2.5)), 1.0, 10 ** (5 * (3.2 - 2.5))])
+    lam = lambda v: float(jnp.log10(jc.scale(kk, CONTACT, v).lam))  # noqa: E731
+    assert np.allclose([lam(float(v)) for v in v0], [1.6, 2.5, 3.2], atol=1e-9, rtol=0)
+    with pytest.raises(ValueError, match="up to 3"):
+        jc.collide(kk, CONTACT, v0, method="master")
+
+    def f(log_c, v):
+        return jc.collide(jc.KuwabaraKono(jnp.exp(log_c)), CONTACT, v, method="master")
+
+    out = jax.jit(f)(jnp.log(kk.damping), v0)
+    assert [int(o) for o in out.outcome] == [
+        jc.Outcome.SEPARATED,
+        jc.Outcome.CAPTURED,
+        jc.Outcome.OUTSIDE_TABLE,
+    ]
+    for field in REPULSIVE + ("restitution", "impulse_repulsive", "impulse_attractive"):
+        assert np.all(np.isfinite(np.asarray(getattr(out, field))[:2])), field
+        assert np.isnan(float(getattr(out, field)[2])), field
+    d = jax.jit(jax.jacfwd(lambda c: f(c, v0).restitution_no_attraction))(jnp.log(kk.damping))
+    assert np.all(np.isfinite(np.asarray(d)[:2])) and np.isnan(float(d[2]))
+    concrete = jc.collide(kk, CONTACT, v0[:2], method="master")
+    np.testing.assert_allclose(
+        concrete.restitution_no_attraction, out.restitution_no_attraction[:2], rtol=1e-12
+    )
+
+
+def test_the_derivatives_beyond_the_boundary_match_central_differences_of_the_ode():
+    """∂(e_rep, repulsive time, δ_max)/∂ln C of the master path beyond the separation boundary
+    against central differences (h = 1e-4) of tight ODE solves, for every fixed-exponent model
+    and the non-Newtonian dashpot at n = 0.3 and 0.6, just past the boundary and far beyond."""
+    cases = []
+    for name, table in TABLES.items():
+        for n in [None] if name != "NonNewtonianDashpot" else [0.3, 0.6]:
+            nn = None if n is None else jnp.asarray(n)
+            lo = float(table.separation_boundary(nn)) + 0.03
+            hi = float(table.repulsive.log_lam_bounds(nn)[1]) - 0.03
+            for x in (lo, 0.5 * (lo + hi), hi):
+                cases.append((name, n, x))
+    h = 1e-4
+    args, fast = [], []
+    for name, n, x in cases:
+        xs = np.array([x])
+        alpha, beta, gamma, damping, stiffness = (
+            float(a[0]) for a in _as_power_law(_model_at(name, x, n), xs)
+        )
+
+        def out(log_c, alpha=alpha, beta=beta, gamma=gamma, stiffness=stiffness):
+            # (A PowerLaw with a table's exponents is served by that table.)
+            model = jc.PowerLaw(alpha, beta, gamma, jnp.exp(log_c), stiffness)
+            c = jc.collide(model, CONTACT, 1.0, method="master")
+            return jnp.stack([c.restitution_no_attraction, c.repulsive_time, c.max_overlap])
+
+        log_c = jnp.log(damping)
+        fast.append((np.asarray(out(log_c)), np.asarray(jax.jacfwd(out)(log_c))))
+        for sign in (1, -1):
+            full = lambda a: jnp.full(1, a)  # noqa: E731
+            moved = (alpha, beta, gamma, damping * np.exp(sign * h), stiffness)
+            args.append((*(full(a) for a in moved), jnp.ones(1)))
+    slow = _reference(args, CAPTURED_BUDGET)
+    for k, (name, n, x) in enumerate(cases):
+        plus, minus = (np.array([float(getattr(slow, f)[2 * k + j]) for f in REPULSIVE[:3]]) for j in (0, 1))
+        central = (plus - minus) / (2 * h)
+        value, derivative = fast[k]
+        # e_rep absolute, the others relative to their values.
+        scale = np.array([1.0, value[1], value[2]])
+        assert np.all(np.abs(derivative - central) / scale < np.array([1e-6, 1e-4, 1e-4])), (
+            name,
+            n,
+            x,
+            derivative,
+            central,
+        )
 
 
 @pytest.mark.slow

@@ -15,10 +15,11 @@ from .._solve.results import assemble, Collision
 from .._util.arrays import as_array, bucket, pad, take
 from .._util.compiled import compiled
 from .._util.validation import is_concrete
-from .tables import MasterTable, table_for
+from .tables import MasterTable, REPULSIVE_FIELDS, table_for
 
 # Where a collision lies, for the master path: in the range a table serves; above the separation
-# boundary (it does not separate: e = 0, reported, not refused); or neither (refused).
+# boundary, in the range its repulsive table serves (it does not separate: e = 0, and the fields
+# of the repulsive phase from the repulsive table; reported, not refused); or neither (refused).
 SERVED, NOT_SEPARATED, REFUSED = 0, 1, 2
 # Above the tabulated boundary by this much (log10 Λ) counts as not separating: the boundary is
 # interpolated linearly between points 0.0025-0.012 apart in n.
@@ -57,11 +58,24 @@ def _refusal(table: MasterTable, v0: float, log_lam: float, n: float | None) -> 
     if n is not None and not table.edges[1][0] <= n <= table.edges[1][1]:
         ranges = f"n in [{table.edges[1][0]}, {table.edges[1][1]}]"
     else:
-        lo, hi = (float(b) for b in table.log_lam_bounds(None if n is None else jnp.asarray(n)))
-        boundary = float(table.separation_boundary(None if n is None else jnp.asarray(n)))
+        nn = None if n is None else jnp.asarray(n)
+        lo, hi = (float(b) for b in table.log_lam_bounds(nn))
+        boundary = float(table.separation_boundary(nn))
         ranges = f"log10 Λ in [{lo:.6g}, {hi:.6g}]" + ("" if n is None else " at this n")
         if boundary <= table.cap + 1:
             ranges += f"; it stops separating above log10 Λ ≈ {boundary:.6g}"
+        rep = table.repulsive
+        if log_lam > boundary + BOUNDARY_TOLERANCE:
+            if rep is None:
+                ranges += ", and the table has no repulsive table for the captured collisions beyond"
+            elif n is not None and not rep.edges[1][0] <= n <= rep.edges[1][1]:
+                ranges += (
+                    f", and its repulsive table covers the captured collisions beyond only for n in "
+                    f"[{rep.edges[1][0]}, {rep.edges[1][1]}]"
+                )
+            else:
+                top = float(rep.log_lam_bounds(nn)[1])
+                ranges += f", and its repulsive table the captured collisions beyond up to {top:.6g}"
     return (
         f"method='master': at v0 = {v0!r} m/s the collision has {where}, outside the range the "
         f"{table.name} table serves ({ranges}); use method='ode' (no extrapolation)"
@@ -74,7 +88,7 @@ def restitution_on_table(table: MasterTable, model, contact, v0):
     (`inside` False) the restitution is that at the nearest point of the range, not NaN, so that an
     optimiser stepping outside still sees finite values. (For fitting: `collide` NaN-masks instead.)"""
     s, log_lam = scale_batch(model, contact, v0)
-    where, x = _where(table, s, log_lam)
+    where, x, _ = _where(table, s, log_lam)
     return _dimensionless(table, s, x, where).restitution, where == SERVED
 
 
@@ -87,8 +101,9 @@ def _n(table: MasterTable, s: Scale):
 
 
 def _where(table: MasterTable, s: Scale, log_lam):
-    """(SERVED, NOT_SEPARATED or REFUSED for each collision, its coordinate x on the table);
-    invalid inputs are refused."""
+    """(SERVED, NOT_SEPARATED or REFUSED for each collision, its coordinate x on the table, its
+    coordinate y on the repulsive table or `None`); invalid inputs are refused, and so are
+    collisions above the separation boundary that the repulsive table does not serve."""
     n = _n(table, s)
     x = table.coordinate(log_lam, n)
     served = s.valid & (x >= table.edges[0][0]) & (x <= table.edges[0][1])
@@ -96,7 +111,13 @@ def _where(table: MasterTable, s: Scale, log_lam):
     if n is not None:
         in_n = (n >= table.edges[1][0]) & (n <= table.edges[1][1])
         served, above = served & in_n, above & in_n
-    return jnp.where(served, SERVED, jnp.where(above, NOT_SEPARATED, REFUSED)), x
+    y = None
+    if table.repulsive is None:
+        above = jnp.zeros_like(above)
+    else:
+        y = table.repulsive.coordinate(log_lam, n)
+        above = above & table.repulsive.serves(y, n)
+    return jnp.where(served, SERVED, jnp.where(above, NOT_SEPARATED, REFUSED)), x, y
 
 
 def _onto(x, low, high):
@@ -132,6 +153,38 @@ def _dimensionless(table: MasterTable, s: Scale, x, where) -> ScaledCollision:
     )
 
 
+def _captured(table: MasterTable, s: Scale, y, where, dimensionless: ScaledCollision) -> ScaledCollision:
+    """`dimensionless` with the collisions beyond the separation boundary (`NOT_SEPARATED`) as
+    captured: e = 0, no contact time, the fields of the repulsive phase from the repulsive table
+    (at y clipped onto its range elsewhere, so that no NaN reaches a derivative; evaluated only
+    where a batch has such a collision)."""
+    rep = table.repulsive
+    captured = where == NOT_SEPARATED
+    n = _n(table, s)
+    y = _onto(jnp.where(jnp.isfinite(y), y, 0.0), *rep.edges[0])
+    if n is not None:
+        n = _onto(jnp.where(jnp.isfinite(n), n, rep.edges[1][0]), *rep.edges[1])
+    ones = {f: jnp.ones(jnp.shape(y), y.dtype) for f in REPULSIVE_FIELDS}
+    f = jax.lax.cond(jnp.any(captured), lambda: rep.at(y, n), lambda: ones)
+    e_rep = jnp.clip(f["restitution_no_attraction"], 0.0, 1.0)
+    pick = lambda a, b: jnp.where(captured, a, b)  # noqa: E731
+    d = dimensionless
+    return ScaledCollision(
+        restitution=pick(0.0, d.restitution),
+        restitution_no_attraction=pick(e_rep, d.restitution_no_attraction),
+        contact_time=pick(jnp.nan, d.contact_time),
+        repulsive_time=pick(f["repulsive_time"], d.repulsive_time),
+        max_overlap=pick(f["max_overlap"], d.max_overlap),
+        max_force=pick(f["max_force"], d.max_force),
+        # By Newton's second law, exactly: the rebound reaches e_rep, and the attraction stops it.
+        impulse_repulsive=pick(1.0 + e_rep, d.impulse_repulsive),
+        impulse_attractive=pick(e_rep, d.impulse_attractive),
+        separated=d.separated,
+        outcome=d.outcome,
+        num_steps=d.num_steps,
+    )
+
+
 class _Where(eqx.Module):
     """Where each collision lies (`SERVED`, `NOT_SEPARATED` or `REFUSED`), with its v0 (m/s),
     log10 Λ and the table's n, for the refusal message: values only, never differentiated."""
@@ -146,20 +199,14 @@ def _evaluate(table: MasterTable, model, contact, v0):
     """(Collision, whether any collision was refused, `_Where`): one compiled evaluation of
     `table` (its grids static, its arrays arguments)."""
     s, log_lam = scale_batch(model, contact, v0)
-    where, x = _where(table, s, log_lam)
+    where, x, y = _where(table, s, log_lam)
     n = _n(table, s)
     stop = jax.lax.stop_gradient
     located = _Where(where, stop(v0), stop(log_lam), None if n is None else stop(n))
-    out = assemble(s, _dimensionless(table, s, x, where), where == SERVED)
-    not_separated = where == NOT_SEPARATED
-    out = eqx.tree_at(
-        lambda c: (c.restitution, c.outcome),
-        out,
-        (
-            jnp.where(not_separated, 0.0, out.restitution),
-            jnp.where(not_separated, Outcome.CAPTURED, out.outcome).astype(jnp.int32),
-        ),
-    )
+    dimensionless = _dimensionless(table, s, x, where)
+    if table.repulsive is not None:
+        dimensionless = _captured(table, s, y, where, dimensionless)
+    out = assemble(s, dimensionless, where != REFUSED)
     return out, jnp.any(where == REFUSED), located
 
 

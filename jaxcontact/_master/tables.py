@@ -10,8 +10,10 @@ linear spring-dashpot). A table serves every model with its exponents, a `PowerL
 Above a boundary in Λ (rising with n) the collision stops separating: the rebound vanishes, or
 takes longer than the ODE path's time budget, or is slower than its resolution. Each table runs
 from log10 Λ = -9 up to an upper edge A(n) just below that boundary (on a grid graded towards it),
-and records the boundary itself, so that the master path reports a collision beyond it as not
-separated, as the ODE path does, and refuses one in between.
+and records the boundary itself, so that the master path reports a collision beyond it as
+captured, as the ODE path does, and refuses one in between. Beyond the boundary, a second table per
+model (`RepulsiveTable`) gives the fields of the repulsive phase, which are answers for a captured
+collision too, from below the boundary up to log10 Λ = 3.
 
 `build_tables` (in `build.py`) tabulates them with the ODE solve itself and writes
 `data/master_tables.npz`. At run time the tables are cubic B-splines with not-a-knot ends (solved
@@ -47,6 +49,10 @@ FIELDS = (
     "max_overlap",
     "max_force",
 )
+# The fields of the repulsive phase (up to where the force first turns attractive), tabulated again
+# beyond the separation boundary, where the collision is captured: they depend only on the phases
+# up to the force's zero, so they are smooth in Λ straight through the boundary.
+REPULSIVE_FIELDS = ("restitution_no_attraction", "repulsive_time", "max_overlap", "max_force")
 # The first axis: x = ζ - GRADING·ln(-ζ), with ζ = log10 Λ - A(n) < 0 the distance below the
 # table's upper edge A (the anchor). Far from A, x ≈ log10 Λ (a uniform grid in log10 Λ); near
 # it the grid is graded geometrically, so that where the collision stops separating at A (e and
@@ -98,6 +104,8 @@ class TableSpec:
         two smoothly. `None` for one-dimensional tables.
     - `edge_cells`: cells tabulated beyond the range served on each side (the not-a-knot spline
         is less accurate in its outermost cells).
+    - `repulsive`: the `RepulsiveSpec` of the table of the repulsive
+        phase beyond the separation boundary, or `None` (none: the master path refuses there).
     """
 
     exponents: tuple
@@ -109,16 +117,74 @@ class TableSpec:
     physical_n: float = 0.0
     line: tuple | None = None
     edge_cells: int = 2
+    repulsive: "RepulsiveSpec | None" = None
+
+
+@dataclasses.dataclass(frozen=True)
+class RepulsiveSpec:
+    """What one table's repulsive table covers: the four `REPULSIVE_FIELDS` from below the
+    separation boundary to far beyond it, where the collision is captured.
+
+    Its first axis is y = (log10 Λ - `low`)/(B(n) - `low`), uniform, served from 0 to 1, with B(n)
+    its upper edge: `top` for one-dimensional tables; for two-dimensional ones the smooth minimum
+    `top` - ln(1 + exp(`sharpness`·(`top` - L(n))))/`sharpness` of `top` and the line
+    L(n) = a1 + slope·(n - n1) of `rise` = (n1, a1, slope), which keeps the table below where the
+    ODE solve at small n loses the force's zero (a rebound speed below about 1e-7 of v0).
+
+    **Fields:**
+
+    - `count`: cells of y from 0 to 1.
+    - `low`: the smallest log10 Λ (below the separation boundary).
+    - `top`: the largest log10 Λ (or its cap, with `rise`).
+    - `n_axis`: (lo, hi, step) of the n served, the step in ln(n + 0.5), or `None`.
+    - `rise`: (n1, a1, slope), or `None`.
+    - `sharpness`: of the smooth minimum.
+    - `max_scaled_time`: the solves' time budget (in T): the repulsive phase ends well within it,
+        and the attractive phase, which the table does not use, stops there.
+    - `edge_cells`: cells tabulated beyond the range served on each side.
+    """
+
+    count: int
+    low: float
+    top: float = 3.0
+    n_axis: tuple | None = None
+    rise: tuple | None = None
+    sharpness: float = 5.0
+    max_scaled_time: float = 20.0
+    edge_cells: int = 2
+
+    def upper_edge(self, n=None, xp=jnp):
+        """B(n): the largest log10 Λ the repulsive table serves (at index n)."""
+        if self.rise is None or n is None:
+            return xp.asarray(self.top, float) if xp is np else jnp.asarray(self.top, float)
+        n1, a1, slope = self.rise
+        line = a1 + slope * (n - n1)
+        return self.top - xp.logaddexp(0.0, self.sharpness * (self.top - line)) / self.sharpness
+
+    def log_lam(self, y, n=None, xp=jnp):
+        """log10 Λ at coordinate y (and n)."""
+        return self.low + y * (self.upper_edge(n, xp) - self.low)
+
+    def coordinate(self, log_lam, n=None, xp=jnp):
+        """The coordinate y of (log10 Λ, n)."""
+        return (log_lam - self.low) / (self.upper_edge(n, xp) - self.low)
 
 
 SPECS = {
     "NonNewtonianDashpot": TableSpec(
-        (1.5, 1.0, None), 0.025, n_axis=(0.2, 3.0, 0.007), physical_n=0.34, line=(0.5, 0.36, 1.95)
+        (1.5, 1.0, None),
+        0.025,
+        n_axis=(0.2, 3.0, 0.007),
+        physical_n=0.34,
+        line=(0.5, 0.36, 1.95),
+        repulsive=RepulsiveSpec(
+            160, -0.5, 3.0, n_axis=(0.2, 0.95, 0.01), rise=(0.2, 0.9, 7.0), sharpness=5.0
+        ),
     ),
-    "KuwabaraKono": TableSpec((1.5, 0.5, 1.0), 0.01),
-    "Tsuji": TableSpec((1.5, 0.25, 1.0), 0.01),
-    "LeeHerrmann": TableSpec((1.5, 0.0, 1.0), 0.01),
-    "LinearSpringDashpot": TableSpec((1.0, 0.0, 1.0), 0.01),
+    "KuwabaraKono": TableSpec((1.5, 0.5, 1.0), 0.01, repulsive=RepulsiveSpec(150, 1.24)),
+    "Tsuji": TableSpec((1.5, 0.25, 1.0), 0.01, repulsive=RepulsiveSpec(300, -0.16)),
+    "LeeHerrmann": TableSpec((1.5, 0.0, 1.0), 0.01, repulsive=RepulsiveSpec(300, -0.45)),
+    "LinearSpringDashpot": TableSpec((1.0, 0.0, 1.0), 0.01, repulsive=RepulsiveSpec(300, -0.21)),
 }
 
 
@@ -173,6 +239,8 @@ class MasterTable(eqx.Module):
         B-spline coefficients): shape (cells, [n,] fields, 4).
     - `edges`: the range served, ((x lo, x hi), and (n lo, n hi)).
     - `cap`: the largest log10 Λ served.
+    - `repulsive`: the `RepulsiveTable` of the repulsive phase
+        beyond the separation boundary, or `None`.
     """
 
     name: str = eqx.field(static=True)
@@ -185,6 +253,7 @@ class MasterTable(eqx.Module):
     cells: Array
     edges: tuple = eqx.field(static=True)
     cap: float = eqx.field(static=True)
+    repulsive: "RepulsiveTable | None" = None
 
     @property
     def bounds(self) -> tuple:
@@ -241,30 +310,106 @@ class MasterTable(eqx.Module):
 
     def at(self, x, n=None) -> MasterValues:
         """The dimensionless fields at coordinate x (and n)."""
-        x0, step = self.axes[0][0], self.axes[0][1] - self.axes[0][0]
-        cells = jnp.asarray(self.cells)
-        position = (x - x0) / step
-        k = jnp.clip(jnp.floor(position), 0, cells.shape[0] - 1).astype(jnp.int32)
-        if n is None or (jnp.ndim(n) == 0 and jnp.size(x) >= SLICE_BATCH):
-            if n is None:
-                by_cell = cells
-            else:
-                j, bj = self._n_basis(n)
-                zero = jnp.zeros((), jnp.int32)
-                start = (zero, (j - 3).astype(jnp.int32), zero, zero)
-                slab = jax.lax.dynamic_slice(cells, start, (cells.shape[0], 4, *cells.shape[2:]))
-                by_cell = jnp.einsum("j,kjfd->kfd", bj, slab)
-            # One 1-D gather per coefficient and field: XLA's CPU gathers fuse with the cubic that
-            # way, where splitting one (batch, fields) result into six outputs costs 4x more.
-            by_field = jnp.moveaxis(by_cell, 0, -1)  # (fields, 4, cells)
-            coefficients = [[by_field[f, d][k] for d in range(4)] for f in range(len(FIELDS))]
+        basis = None if n is None else self._n_basis
+        return MasterValues(*_interpolate(self.cells, self.axes[0], x, n, basis, len(FIELDS)))
+
+
+def _interpolate(cells, x_axis, x, n, n_basis, count) -> list:
+    """The `count` fields of `cells` (one cubic per cell of the uniform `x_axis`, and along n the
+    B-spline coefficients, whose basis at n `n_basis` gives) at coordinate x (and n)."""
+    x0, step = x_axis[0], x_axis[1] - x_axis[0]
+    cells = jnp.asarray(cells)
+    position = (x - x0) / step
+    k = jnp.clip(jnp.floor(position), 0, cells.shape[0] - 1).astype(jnp.int32)
+    if n is None or (jnp.ndim(n) == 0 and jnp.size(x) >= SLICE_BATCH):
+        if n is None:
+            by_cell = cells
         else:
-            j, bj = self._n_basis(jnp.broadcast_to(n, jnp.shape(x)))
-            block = cells[k[..., None], j[..., None] - 3 + np.arange(4)]  # (..., 4, fields, 4)
-            p = jnp.einsum("...j,...jfd->...fd", jnp.moveaxis(bj, 0, -1), block)
-            coefficients = [[p[..., f, d] for d in range(4)] for f in range(len(FIELDS))]
-        t = position - k
-        return MasterValues(*(c[0] + t * (c[1] + t * (c[2] + t * c[3])) for c in coefficients))
+            j, bj = n_basis(n)
+            zero = jnp.zeros((), jnp.int32)
+            start = (zero, (j - 3).astype(jnp.int32), zero, zero)
+            slab = jax.lax.dynamic_slice(cells, start, (cells.shape[0], 4, *cells.shape[2:]))
+            by_cell = jnp.einsum("j,kjfd->kfd", bj, slab)
+        # One 1-D gather per coefficient and field: XLA's CPU gathers fuse with the cubic that
+        # way, where splitting one (batch, fields) result into six outputs costs 4x more.
+        by_field = jnp.moveaxis(by_cell, 0, -1)  # (fields, 4, cells)
+        coefficients = [[by_field[f, d][k] for d in range(4)] for f in range(count)]
+    else:
+        j, bj = n_basis(jnp.broadcast_to(n, jnp.shape(x)))
+        block = cells[k[..., None], j[..., None] - 3 + np.arange(4)]  # (..., 4, fields, 4)
+        p = jnp.einsum("...j,...jfd->...fd", jnp.moveaxis(bj, 0, -1), block)
+        coefficients = [[p[..., f, d] for d in range(4)] for f in range(count)]
+    t = position - k
+    return [c[0] + t * (c[1] + t * (c[2] + t * c[3])) for c in coefficients]
+
+
+class RepulsiveTable(eqx.Module):
+    """The fields of the repulsive phase of one model's collisions (`REPULSIVE_FIELDS`:
+    restitution without attraction, repulsive time in T, peak overlap in D, peak force in
+    m*·v0²/D) from below the separation boundary to far beyond it, where the collision is
+    captured: tabulated as logarithms (they are positive) on a grid uniform in y (see
+    `RepulsiveSpec`) and n, cubic B-splines as the main table's.
+
+    **Fields:**
+
+    - `spec`: its `RepulsiveSpec` (static).
+    - `axes`: the grids, (y,) or (y, n) (static).
+    - `edges`: the range served, ((0, 1), and (n lo, n hi)).
+    - `values`: the tabulated fields, `{field: array}` of shape `[len(a) for a in axes]`.
+    - `cells`: one cubic per cell of y of the logarithm of every field: (cells, [n,] 4, 4).
+    """
+
+    spec: RepulsiveSpec = eqx.field(static=True)
+    axes: tuple = eqx.field(static=True)
+    edges: tuple = eqx.field(static=True)
+    values: dict
+    cells: Array
+
+    def _n_basis(self, n):
+        sites = n_coordinate(np.asarray(self.axes[1]), np)
+        knots, step = jnp.asarray(not_a_knot(sites)), float(sites[1] - sites[0])
+        return basis(knots, n_coordinate(n), step=step)
+
+    def coordinate(self, log_lam, n=None):
+        """The coordinate y of (log10 Λ, n)."""
+        return self.spec.coordinate(log_lam, n)
+
+    def log_lam_bounds(self, n=None) -> tuple:
+        """The range of log10 Λ it serves (at index n)."""
+        return self.spec.log_lam(jnp.asarray(0.0), n), self.spec.log_lam(jnp.asarray(1.0), n)
+
+    def serves(self, y, n=None):
+        """Whether it serves coordinate y (and n)."""
+        inside = (y >= self.edges[0][0]) & (y <= self.edges[0][1])
+        if n is not None:
+            inside = inside & (n >= self.edges[1][0]) & (n <= self.edges[1][1])
+        return inside
+
+    def at(self, y, n=None) -> dict:
+        """`{field: value}` of the `REPULSIVE_FIELDS` at coordinate y (and n)."""
+        basis = None if n is None else self._n_basis
+        logs = _interpolate(self.cells, self.axes[0], y, n, basis, len(REPULSIVE_FIELDS))
+        return {f: jnp.exp(v) for f, v in zip(REPULSIVE_FIELDS, logs, strict=True)}
+
+    def __call__(self, log_lam, n=None) -> dict:
+        """`{field: value}` at log10 Λ (and n), interpolated (callers check the range first)."""
+        return self.at(self.coordinate(log_lam, n), n)
+
+
+def make_repulsive_table(spec: RepulsiveSpec, axes, values: dict) -> RepulsiveTable:
+    """A `RepulsiveTable` from tabulated `values` (`{field: array}`,
+    positive) on the grid `axes` ((y,) or (y, n)), its cubics solved."""
+    stacked = np.log(np.stack([np.asarray(values[f], float) for f in REPULSIVE_FIELDS]))
+    coefficients = _coefficients(stacked, [axes[0]] + [n_coordinate(a, np) for a in axes[1:]])
+    cells = cell_polynomials(axes[0], np.moveaxis(coefficients, 0, -1))
+    edges = ((0.0, 1.0),) + ((tuple(float(b) for b in spec.n_axis[:2]),) if len(axes) == 2 else ())
+    return RepulsiveTable(
+        spec=spec,
+        axes=tuple(tuple(float(v) for v in a) for a in axes),
+        edges=edges,
+        values={f: as_array(values[f]) for f in REPULSIVE_FIELDS},
+        cells=as_array(cells),
+    )
 
 
 def _coefficients(values: np.ndarray, axes) -> np.ndarray:
@@ -278,11 +423,12 @@ def _coefficients(values: np.ndarray, axes) -> np.ndarray:
 
 
 def make_table(
-    name: str, exponents: tuple, axes, values: dict, edges: tuple, anchor, boundary, cap
+    name: str, exponents: tuple, axes, values: dict, edges: tuple, anchor, boundary, cap, repulsive=None
 ) -> MasterTable:
     """A [`MasterTable`][jaxcontact.MasterTable] from tabulated `values` (`{field: array}` on the
     grid `axes`), its cubics solved. `anchor` is A (a number, or its values on the n grid),
-    `boundary` the separation boundary (a number, or (n grid, values))."""
+    `boundary` the separation boundary (a number, or (n grid, values)); `repulsive` its
+    `RepulsiveTable`, or `None`."""
     stacked = np.stack([values[f] for f in FIELDS])
     coefficients = _coefficients(
         stacked, [axes[0]] + [n_coordinate(a, np) for a in axes[1:]]
@@ -304,7 +450,16 @@ def make_table(
         cells=as_array(cells),
         edges=tuple(tuple(float(b) for b in e) for e in edges),
         cap=float(cap),
+        repulsive=repulsive,
     )
+
+
+def repulsive_spec(meta: dict) -> RepulsiveSpec:
+    """The `RepulsiveSpec` recorded in a table's metadata."""
+    fields = dict(meta)
+    for key in ("n_axis", "rise"):
+        fields[key] = None if fields[key] is None else tuple(fields[key])
+    return RepulsiveSpec(**fields)
 
 
 def load_tables(path: str | None = None) -> Lookup[MasterTable]:
@@ -336,6 +491,12 @@ def _load_tables(path: str) -> Lookup[MasterTable]:
             values = {f: z[f"{name}/{f}"] for f in FIELDS}
             two_d = len(axes) == 2
             boundary = (z[f"{name}/boundary_n"], z[f"{name}/boundary"]) if two_d else z[f"{name}/boundary"]
+            repulsive = None
+            if "repulsive" in spec:
+                rep = repulsive_spec(spec["repulsive"]["spec"])
+                rep_axes = [z[f"{name}/repulsive/{a}"] for a in spec["repulsive"]["axes"]]
+                rep_values = {f: z[f"{name}/repulsive/{f}"] for f in REPULSIVE_FIELDS}
+                repulsive = make_repulsive_table(rep, rep_axes, rep_values)
             tables[name] = make_table(
                 name,
                 tuple(spec["exponents"]),
@@ -345,6 +506,7 @@ def _load_tables(path: str) -> Lookup[MasterTable]:
                 z[f"{name}/anchor"],
                 boundary,
                 spec["cap"],
+                repulsive,
             )
     return Lookup(tables, what="master table")
 
