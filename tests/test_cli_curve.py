@@ -37,15 +37,18 @@ def test_curve_against_scipy(tmp_path):
         rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
     assert [float(r["v0_m_s"]) for r in rows] == [0.5, 1.5]
     m, r, e = effective(SS, SS[:2])
+    # The command solves at the defaults: restitution within about 1e-8 of exact (docs/solve.md,
+    # "Accuracy"). Measured (x86_64) against scipy at rtol 1e-12: e off by 1.2e-8, the times by
+    # 3.4e-8 relative, P_rep by 6.3e-9 relative, P_att by 3.9e-10·m*·v0; the bounds are 3 times those.
     for row in rows:
         v0 = float(row["v0_m_s"])
         ref = reference_collision(m, 4 / 3 * e * math.sqrt(r), 4 * math.pi * 1.74e5, 1.5, 1.0, 1.48, v0)
-        assert float(row["restitution"]) == pytest.approx(ref.restitution, abs=1e-6)
-        assert float(row["contact_time_s"]) == pytest.approx(ref.contact_time, rel=1e-6)
-        assert float(row["repulsive_time_s"]) == pytest.approx(ref.repulsive_time, rel=1e-6)
-        assert float(row["impulse_repulsive_N_s"]) == pytest.approx(ref.impulse_repulsive, rel=1e-6)
+        assert float(row["restitution"]) == pytest.approx(ref.restitution, rel=0, abs=4e-8)
+        assert float(row["contact_time_s"]) == pytest.approx(ref.contact_time, rel=1e-7)
+        assert float(row["repulsive_time_s"]) == pytest.approx(ref.repulsive_time, rel=1e-7)
+        assert float(row["impulse_repulsive_N_s"]) == pytest.approx(ref.impulse_repulsive, rel=2e-8)
         assert float(row["impulse_attractive_N_s"]) == pytest.approx(
-            ref.impulse_attractive, abs=1e-6 * m * v0
+            ref.impulse_attractive, rel=0, abs=1.2e-9 * m * v0
         )
         # The printed table shows the same restitution.
         assert f"{float(row['restitution']):10.6f}" in proc.stdout

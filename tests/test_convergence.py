@@ -43,5 +43,9 @@ def test_convergence_as_rtol_tightens(materials):
     # Fifth order: each decade of rtol costs a factor 10^(1/5) = 1.58 in steps.
     assert -0.3 < _slope(RTOLS, steps) < -0.15, steps
     assert np.all(np.diff(steps) > 0)
-    # README "Accuracy": at the default rtol 1e-8, restitution within 1e-6 of exact.
-    assert errors[list(RTOLS).index(1e-8)] < 1e-6
+    # At the defaults (rtol 1e-8, atol 1e-10, Dopri5: this ladder's third rung) the README promises
+    # restitution within about 2e-8 of exact. Measured (x86_64): e off by at most 1.6e-8 (brass at
+    # 2.5 m/s), the contact time by 1.6e-8 relative; the bounds are 3 times those.
+    default = list(RTOLS).index(1e-8)
+    assert errors[default] < 5e-8, errors
+    assert times[default] < 5e-8, times
