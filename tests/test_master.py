@@ -285,6 +285,7 @@ def beyond():
     return out
 
 
+@pytest.mark.slow  # (its fixture: 2 minutes alone, for the shared reference's compilation)
 @pytest.mark.parametrize("key", list(_beyond_points()), ids=lambda k: f"{k[0]}-{k[1]}")
 def test_master_matches_the_ode_beyond_the_separation_boundary(beyond, key):
     """Beyond the separation boundary, from just past it to the repulsive table's edge (log10 Λ =
@@ -408,6 +409,7 @@ def test_beyond_the_repulsive_table_it_refuses():
     )
 
 
+@pytest.mark.slow  # (30 s)
 def test_the_derivatives_beyond_the_boundary_match_central_differences_of_the_ode():
     """∂(e_rep, repulsive time, δ_max)/∂ln C of the master path beyond the separation boundary
     against central differences (h = 1e-4) of tight ODE solves, for every fixed-exponent model
