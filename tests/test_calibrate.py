@@ -67,8 +67,10 @@ def test_unweighted_fit_record(noisy_ss):
     h = 1e-6
     J = np.stack([(residuals(theta + h * d) - residuals(theta - h * d)) / (2 * h) for d in np.eye(2)], axis=1)
     r = residuals(theta)
-    # The default solve's restitution is accurate to about 1e-6 (README, "Accuracy").
-    np.testing.assert_allclose(np.asarray(cal.residuals), r, rtol=0, atol=1e-6)
+    # The fit solves at the defaults: restitution within about 2e-8 of a tight solve (README). Measured
+    # (x86_64): the residuals v0·Δe off the tight ones by at most 4.7e-8 m/s (|Δe| ≤ 2.7e-8); the
+    # bound is 3 times that.
+    np.testing.assert_allclose(np.asarray(cal.residuals), r, rtol=0, atol=1.5e-7)
     np.testing.assert_allclose(float(cal.loss), np.sum(r**2), rtol=1e-3)
     expected = np.sum(r**2) / (12 - 2) * np.linalg.inv(J.T @ J)
     np.testing.assert_allclose(np.asarray(cal.covariance), expected, rtol=2e-3)
@@ -179,11 +181,31 @@ def test_models_carry_their_free_parameters(materials):
     np.testing.assert_allclose(pl.force(d, v, contact), nn.force(d, v, contact), rtol=1e-14)
 
 
+def _best_monotone_rms(e):
+    """The RMS misfit of the best monotone (non-increasing or non-decreasing) sequence to `e`, by
+    pool-adjacent-violators (isotonic regression)."""
+
+    def decreasing(y):
+        blocks = []  # [mean, count]
+        for x in y:
+            blocks.append([x, 1])
+            while len(blocks) > 1 and blocks[-2][0] < blocks[-1][0]:
+                (m2, c2), (m1, c1) = blocks.pop(), blocks.pop()
+                blocks.append([(m1 * c1 + m2 * c2) / (c1 + c2), c1 + c2])
+        return np.concatenate([np.full(c, m) for m, c in blocks])
+
+    e = np.asarray(e, float)
+    return min(np.sqrt(np.mean((decreasing(y) - y) ** 2)) for y in (e, e[::-1]))
+
+
 def test_robust_to_far_starts_outliers_and_unfittable_data(table3):
     """One batch of eleven fits to the SS curve generated from Table 3: starts a decade off in μ and
-    ±0.5 in n recover it; outliers, data no model can fit (e rising then falling, e = 0, e = 1) and
-    data at a single velocity each end converged or with a reason, never with NaN parameters, and
-    with standard errors finite or the fit flagged unidentifiable (n from one velocity)."""
+    ±0.5 in n recover it to 1e-5; outliers converge with the two outliers the largest residuals;
+    e rising then falling (which no dashpot follows) converges to a monotone curve no closer than
+    the best monotone one; at a single velocity the restitution is fitted and n flagged
+    unidentifiable; e = 0 and e = 1, reached only as the parameters run to the edge of their
+    space, run out of the step budget and say so. None has NaN parameters, and standard errors are
+    finite or the fit is flagged unidentifiable."""
     contact, true, e = table3["SS"]
     mu, n = true.mu, true.n
     starts = [
@@ -223,20 +245,27 @@ def test_robust_to_far_starts_outliers_and_unfittable_data(table3):
     # Outliers: the fit converges; its two largest residuals are the two outliers.
     assert bool(cal[6].converged), cal[6].reason
     assert set(np.argsort(-np.abs(np.asarray(cal[6].residuals)))[:2]) == {3, 8}
-    # No model can follow a rising-then-falling curve: either way the misfit shows in the record.
-    assert float(cal[7].rms) > 0.05 and (bool(cal[7].converged) or cal[7].reason)
+    # No dashpot can follow a rising-then-falling curve: e = f(Λ) with Λ ∝ v0^(n - 0.4) is monotone in
+    # v0 for every (μ, n). The fit converges (to a local optimum: rms 0.11 measured, where the flat
+    # curve of n = 0.4 would give the data's spread, 0.08), to a monotone curve, with a misfit at
+    # least that of the best monotone curve through the data (isotonic regression).
+    assert bool(cal[7].converged), cal[7].reason
+    fitted = np.asarray(cal[7].fitted_restitution)
+    assert np.all(np.diff(fitted) <= 0) or np.all(np.diff(fitted) >= 0), fitted
+    assert float(cal[7].rms) >= _best_monotone_rms(data[7][1]) > 0.05
     # One velocity: the restitution there is fitted, but n is not identifiable.
     assert not bool(cal[8].identifiable)
     assert abs(float(cal[8].fitted_restitution[0]) - one_velocity.mean()) < 1e-3
     assert "not identifiable" in cal[8].summary()
-    # e = 1 cannot be reached at finite (μ, n > 0): not converged, with the reason.
-    assert not bool(cal[10].converged) and cal[10].reason != "converged"
-    # e = 0 is reached, or nearly (captured, or a rebound slower than 1e-4·v0), by any heavy enough
-    # damping: a fit that says it converged has a tiny misfit and leaves μ undetermined.
-    if bool(cal[9].converged):
-        assert float(cal[9].rms) < 1e-4 and (not bool(cal[9].identifiable) or errors[9, 0] > 10)
-    else:
-        assert cal[9].reason != "converged"
+    # e = 0 is approached only as μ → ∞ and e = 1 only as the damping vanishes (μ → 0 or n → 0): the
+    # loss has no minimum at finite parameters, so the fits run out of their step budget (status 1,
+    # measured: rms 1e-5 with ln μ at 16.7 from 9.2, and rms 4.5e-4 with n at 0.016), say so, and
+    # have moved toward that edge.
+    for i, toward in ((9, 1.0), (10, -1.0)):
+        assert not bool(cal[i].converged) and int(cal[i].status) == 1, cal[i].reason
+        assert "budget" in cal[i].reason and "NOT converged" in cal[i].summary()
+        assert toward * (params[i, 0] - np.log(1e4)) > 2, params[i]
+    assert float(cal[9].rms) < 1e-4 and float(cal[10].rms) < 1e-3
 
 
 def test_master_fit_from_two_points_and_against_calibrate(table3):
