@@ -94,7 +94,7 @@ class _Ends(eqx.Module):
     steps: Int[Array, ""]
 
 
-def _conditions(problem, phase):
+def _conditions(problem, phase, slack):
     """The two event conditions of `phase` (a condition that does not apply is held at 1):
     0: the force peak, maximum overlap; 1: -, maximum overlap; 2: the force turning attractive,
     separation; 3: -, separation."""
@@ -104,7 +104,7 @@ def _conditions(problem, phase):
     first = [
         lambda y: problem.force_rate(y[1], y[2]),
         lambda y: jnp.ones_like(y[2]),
-        lambda y: problem.attraction_margin(y[1], y[2]),
+        lambda y: problem.attraction_margin(y[1], y[2], slack),
         lambda y: jnp.ones_like(y[2]),
     ]
 
@@ -115,6 +115,12 @@ def _conditions(problem, phase):
         return jnp.where(phase <= 1, y[2], y[1]).astype(default)
 
     return one, two
+
+
+def _slack(options, dtype):
+    """The slack of the attraction condition (`Scaled.attraction_margin`): atol, in v0."""
+    _, atol, _ = options.tolerances(dtype)
+    return jnp.asarray(atol, dtype)
 
 
 def _capture_bound(problem: Scaled, options, dtype) -> CaptureBound:
@@ -242,7 +248,7 @@ def _integrate(sens: _Sensitivities, bound, phase, s, y, S, go, options, dtype) 
     has parameters."""
     problem, k = sens.problem, len(sens.names)
     rtol, atol, root_tol = options.tolerances(dtype)
-    conditions = _conditions(problem, phase) + (_captured(bound, phase, dtype),)
+    conditions = _conditions(problem, phase, _slack(options, dtype)) + (_captured(bound, phase, dtype),)
     if k:
         field, y0 = sens.vector_field, (y, S)
         wrap = lambda g: lambda t, y, args, **kw: g(t, y[0])  # noqa: E731
@@ -296,8 +302,12 @@ def _run(problem: Scaled, options, dtype, names: tuple):
         # A phase on the way out that starts certainly captured does not run (its condition, held
         # at its start, could not cross).
         go = go & ~_certain_capture(bound, phase, y)
-        end = _integrate(sens, bound, phase, s, y, S, go, options, dtype)
-        mask = end.mask
+        # The force turns attractive at once where the rebound speed at which it would vanish is
+        # below the solve's resolution (the slack): phase 2 then ends where it starts.
+        slack = _slack(options, dtype)
+        at_once = go & (phase == 2) & (problem.attraction_margin(y[1], y[2], slack) <= 0)
+        end = _integrate(sens, bound, phase, s, y, S, go & ~at_once, options, dtype)
+        mask = jnp.where(at_once, jnp.array([True, False]), end.mask)
         hit = jnp.any(mask)
         # (The force peak and maximum overlap can fall in one step, where the peak, listed first,
         # takes the event: the rate at the end says if it was both.)
@@ -306,8 +316,8 @@ def _run(problem: Scaled, options, dtype, names: tuple):
             # A force peak that falls on maximum overlap is differentiated as maximum overlap
             # (where the overlap does not move with the event's time; the peak's force does not
             # either, being a peak).
-            which = jnp.where(both, jnp.array([False, True]), mask) & hit
-            conditions = lambda problem: _conditions(problem, phase)  # noqa: E731
+            which = jnp.where(both, jnp.array([False, True]), mask) & hit & ~at_once
+            conditions = lambda problem: _conditions(problem, phase, slack)  # noqa: E731
             jac = sens.at_event(conditions, which, end.s, end.y, end.S)
             # (A phase that does not run records the state it was handed, and its derivative.)
             jacs = jacs.at[phase].set(jnp.where(go, jac, jacs[jnp.maximum(phase - 1, 0)]))
@@ -354,6 +364,19 @@ def _run(problem: Scaled, options, dtype, names: tuple):
     return ends, jacs
 
 
+def _turn_uncertainty(problem: Scaled, y, slack):
+    """How far the slack moves the time of the turn to attraction at the state y (phase 2's end):
+    the margin's change with the slack over its rate of change in time. Never differentiated."""
+    y = jax.lax.stop_gradient(y)
+    _, w, z = y
+    margin = lambda w, z, slack: problem.attraction_margin(w, z, slack)  # noqa: E731
+    direction = problem.field(None, y)
+    _, rate = jax.jvp(margin, (w, z, slack), (direction[1], direction[2], jnp.zeros_like(slack)))
+    _, shift = jax.jvp(margin, (w, z, slack), (jnp.zeros_like(w), jnp.zeros_like(z), jnp.ones_like(slack)))
+    dt_ds = direction[0]
+    return jnp.abs(shift * slack / jnp.where(rate == 0, 1e-300, rate)) * dt_ds
+
+
 def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
     """The dimensionless outcome from the phase ends of a collision (differentiable in `points`
     and in the problem's parameters). Every float field is NaN where a phase was exhausted.
@@ -382,6 +405,12 @@ def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
     resolved = -u_end > 100 * atol
     separated = ((released & ~attracted) | (attracted & fired[3])) & resolved & ~ends.exhausted
     e = jnp.where(separated, -u_end, 0.0)
+    # Where the force turned attractive, the time of the turn is known to about the slack's shift
+    # of it (`Scaled.attraction_margin`); where that exceeds 1e-6 of the repulsive time (a heavily
+    # damped rebound creeping along the curve where the force vanishes, whose speed barely
+    # changes there), the repulsive time is not resolved: NaN. (Its speed there is.)
+    turned = released & ends.attracted
+    resolved_turn = ~turned | (_turn_uncertainty(problem, y2, atol) <= 1e-6 * y2[0])
     # The rebound speed where the repulsive phase ended.
     e_rep = -jnp.clip(problem.rate(y2[2])[0], -1.0, 0.0)
     forces = jnp.stack([problem.force(y[1], y[2]) for y in (jnp.array([0.0, 0.0, 1.0]), y0, y1)])
@@ -395,7 +424,7 @@ def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
         restitution=nan(e),
         restitution_no_attraction=repulsive(e_rep),
         contact_time=nan(jnp.where(separated, t_end, jnp.nan)),
-        repulsive_time=repulsive(y2[0]),
+        repulsive_time=repulsive(jnp.where(resolved_turn, y2[0], jnp.nan)),
         max_overlap=nan(problem.overlap(y1[1])),
         max_force=nan(jnp.max(forces)),
         impulse_repulsive=repulsive(1.0 + e_rep),

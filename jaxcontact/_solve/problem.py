@@ -147,17 +147,24 @@ class Scaled(eqx.Module):
         _, rate = jax.jvp(self.force, (w, z), (dw, dz))
         return rate
 
-    def attraction_margin(self, w, z):
-        """Positive while the force is repulsive on the way out, zero when it turns attractive.
+    def attraction_margin(self, w, z, slack=0.0):
+        """Positive while the force is repulsive on the way out, zero when it turns attractive:
+        when the rebound speed v = |u| comes within `slack` (in v0) of the creep speed at which
+        the force vanishes.
 
-        With β < α the force -ξ^β·(ξ^(α-β) - Λ|u|^γ) on the way out turns attractive when
-        ξ = (Λ|u|^γ)^(1/(α-β)), always before ξ reaches 0 when Λ > 0. Written this way the
-        condition is smooth, where the force itself is steep near separation. Held at 1 (never
-        firing) when Λ = 0.
+        With β < α the force -ξ^β·(ξ^(α-β) - Λ·v^γ) on the way out turns attractive when
+        ξ = (Λ·v^γ)^(1/(α-β)), always before ξ reaches 0 when Λ > 0. Written this way the
+        condition is smooth, where the force itself is steep near separation. The slack is the
+        solve's resolution of v: a heavily damped rebound creeps along the curve where the force
+        vanishes, closer to it than the solve resolves, and without slack the numerical
+        trajectory could stay on its repulsive side for the whole budget. Since v is at its
+        largest where the force vanishes, the slack changes the no-attraction restitution by at
+        most `slack`, and the repulsive time by `slack` over the rate at which v closes on the
+        creep speed. Held at 1 (never firing) when Λ = 0.
         """
         threshold = power(self.lam, 1.0 / (self.alpha - self.beta))
-        rebound = jnp.maximum(-z, 0.0)  # |u| = |z|^p on the way out
-        exponent = self.p * self.gamma / (self.alpha - self.beta)
+        rebound = jnp.maximum(-self.rate(z)[0], 0.0) + slack  # v + slack
+        exponent = self.gamma / (self.alpha - self.beta)
         # The overlap signed as w (w·|w|^(q-1)): past separation, where the last step overshoots
         # to w < 0, the margin stays negative, so that a turn to attraction just before separation
         # is seen in the step that crosses both.
