@@ -50,7 +50,9 @@ def test_chunks_and_a_mesh_of_two_cpu_devices_give_the_same_results():
         v0 = np.linspace(0.05, 3.0, 101)  # odd: padded to a multiple of 2 inside
         one = jc.collide(model, contact, v0.reshape(1, 101))
         # chunk_size: 101 = 13 chunks of 8 (padded to 104); mesh: 2 devices with one chunk of 51
-        # each. XLA vectorises other widths differently, so neither need be bit for bit (1e-11 seen).
+        # each. XLA vectorises other widths differently, so neither need be bit for bit: the values
+        # agree to rounding (docs/solve.md, "Batches"; 1e-11 seen), far below the solve's tolerance.
+        assert np.all(np.asarray(one.outcome) == jc.Outcome.SEPARATED)  # e 0.8-0.99: far from capture
         for kwargs, rtol in ((dict(chunk_size=8), 1e-12), (dict(mesh=jc.batch_mesh()), 1e-10)):
             other = jc.collide(model, contact, v0.reshape(1, 101), **kwargs)
             scale = float(np.max(np.asarray(one.impulse_repulsive)))
@@ -60,7 +62,11 @@ def test_chunks_and_a_mesh_of_two_cpu_devices_give_the_same_results():
                 assert a.shape == b.shape == (1, 101)
                 atol = rtol * scale if name.startswith("impulse") else 0.0
                 np.testing.assert_allclose(b, a, rtol=rtol, atol=atol, err_msg=f"{kwargs} {name}")
-            np.testing.assert_array_equal(np.asarray(other.num_steps), np.asarray(one.num_steps))
+            # Rounding differences can move an accepted step or an event's Newton iterations, so the
+            # step counts need not be equal on another CPU: within 5 % (and 3 steps) of each other.
+            steps, steps_one = np.asarray(other.num_steps), np.asarray(one.num_steps)
+            assert np.all(np.abs(steps - steps_one) <= 3 + 0.05 * steps_one), (kwargs, steps, steps_one)
+            np.testing.assert_array_equal(np.asarray(other.outcome), np.asarray(one.outcome))
 
         # A mesh solves forward only, and says so, in one line, under differentiation in either mode.
         import jax.numpy as jnp
@@ -82,13 +88,14 @@ def test_chunks_and_a_mesh_of_two_cpu_devices_give_the_same_results():
         fits = [jc.calibrate_batch(start, contact, [v] * 3, sets, method="lm", **kw)
                 for kw in ({}, dict(mesh=jc.batch_mesh()))]
         assert fits[1].params.shape == (3, 2)
-        np.testing.assert_array_equal(np.asarray(fits[1].converged), np.asarray(fits[0].converged))
-        assert bool(np.all(np.asarray(fits[0].converged)))
+        assert all(bool(np.all(np.asarray(f.converged))) for f in fits), [f.reason for f in fits]
         np.testing.assert_allclose(np.asarray(fits[1].params), np.asarray(fits[0].params), rtol=1e-7)
         print("ok")
         """
     )
-    env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=2")
+    # Two CPU devices, on top of the caller's XLA flags (`make test-isa` sets --xla_cpu_max_isa).
+    flags = os.environ.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=2"
+    env = dict(os.environ, XLA_FLAGS=flags.strip())
     proc = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600, cwd=ROOT
     )
