@@ -38,11 +38,12 @@ test: $(STAMP_TEST) lint docs
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile $(TESTS)
 
 # The tests (not lint or docs) with XLA's CPU code limited to an instruction set, as on another CPU:
-# `make test-isa ISA=SSE4_2`. This jaxlib accepts SSE4_2, AVX, AVX2 and AVX512 (default AVX2; a level
-# above the CPU's own changes nothing, and an unknown name is only warned about, "Unknown CPU ISA").
+# `make test-isa ISA=AVX2`. This jaxlib accepts SSE4_2, AVX, AVX2 and AVX512 (default SSE4_2, below
+# every x86-64 CPU's own, where vector code changes the last bits: on an AVX2 CPU, AVX2 changes
+# nothing; an unknown name is only warned about, "Unknown CPU ISA").
 # A test that depends on the last bits of vector code fails here. The run keeps its own JAX
 # compilation cache (XLA_FLAGS is part of JAX's cache key too, but a folder of its own leaves no doubt).
-ISA ?= AVX2
+ISA ?= SSE4_2
 test-isa: $(STAMP_TEST)
 	XLA_FLAGS="$(strip --xla_cpu_max_isa=$(ISA) $(XLA_FLAGS))" \
 	JAX_COMPILATION_CACHE_DIR="$(CURDIR)/.pytest_cache/jax-compilation-isa-$(ISA)" \

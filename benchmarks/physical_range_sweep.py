@@ -31,6 +31,12 @@ Last, the derivatives (issues 14 and 22): ∂e/∂(ln C, ln v0, γ) by forward m
 every row, finite wherever the collision is, and on a sample of at least 2000 separated rows
 (0.001 < e < 0.999) against central differences of tight solves: none off by more than 1e-5.
 
+Then (issue 32) the captured rows' no-attraction restitution against scipy (the rebound speed
+where the force first vanishes, which every captured collision has), and a band within 1 % of
+every model's separation boundary (Λ_b by bisection of the ODE path; the non-Newtonian dashpot at
+24 values of n from 0.05 to 3), at the default and the tight tolerances: the outcome counts (no
+EXHAUSTED row), the verdicts against scipy, the restitutions against scipy.
+
 Run: `.venv/bin/python benchmarks/physical_range_sweep.py [N]` (default 10^5).
 """
 
@@ -192,13 +198,14 @@ def scaled_group(rows):
     )
 
 
-def scipy_restitution(alpha, beta, gamma, lam, budget=1e3):
-    """The restitution of ξ'' = -ξ^α - Λ·ξ^β·sign(ξ')|ξ'|^γ from ξ = 0, ξ' = 1, if it returns to
-    ξ = 0 within `budget` time scales, else 0; or None if scipy gives up. scipy's LSODA (stiff-
-    capable), rtol 1e-10, in two pieces written independently of jaxcontact's solve: the
-    compression in (ξ, u) up to u = 0, then the rebound in (ξ, ln v), v = -u > 0, from 1e-12 T
-    after the turn (where v = ξ_max^α·1e-12 to first order). In ln v the creep of an over-damped
-    rebound is smooth, where in u, within atol of 0 for γ < 1, it chatters."""
+def scipy_rebound(alpha, beta, gamma, lam, budget=1e3):
+    """(e, e_rep) of ξ'' = -ξ^α - Λ·ξ^β·sign(ξ')|ξ'|^γ from ξ = 0, ξ' = 1: the restitution if it
+    returns to ξ = 0 within `budget` time scales (else 0), and the rebound speed where the force
+    first vanishes (ξ^(α-β) = Λ·v^γ); None where scipy gives up. scipy's LSODA (stiff-capable),
+    rtol 1e-10, in two pieces written independently of jaxcontact's solve: the compression in
+    (ξ, u) up to u = 0, then the rebound in (ξ, ln v), v = -u > 0, from 1e-12 T after the turn
+    (where v = ξ_max^α·1e-12 to first order). In ln v the creep of an over-damped rebound is
+    smooth, where in u, within atol of 0 for γ < 1, it chatters."""
 
     def compression(t, y):
         xi = max(y[0], 0.0)
@@ -211,7 +218,7 @@ def scipy_restitution(alpha, beta, gamma, lam, budget=1e3):
     kw = dict(method="LSODA", rtol=1e-10, atol=1e-14)
     first = solve_ivp(compression, (0.0, budget), [0.0, 1.0], events=turn, **kw)
     if not first.t_events[0].size:
-        return None if first.status < 0 else 0.0
+        return None if first.status < 0 else (0.0, None)
     t0, xi0 = first.t_events[0][0], first.y_events[0][0][0]
     start = 1e-12
 
@@ -222,14 +229,32 @@ def scipy_restitution(alpha, beta, gamma, lam, budget=1e3):
     def separation(t, y):
         return y[0]
 
+    def attraction(t, y):  # the force over ξ^β, in ln v: it changes sign once
+        return (alpha - beta) * np.log(max(y[0], 1e-300)) - np.log(lam) - gamma * y[1]
+
     separation.terminal, separation.direction = True, -1
-    with np.errstate(over="ignore", invalid="ignore"):  # a rejected trial step may overflow exp
+    attraction.direction = -1
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # a trial step may overflow
         second = solve_ivp(
-            rebound, (t0 + start, budget), [xi0, np.log(xi0**alpha * start)], events=separation, **kw
+            rebound,
+            (t0 + start, budget),
+            [xi0, np.log(xi0**alpha * start)],
+            events=[separation, attraction],
+            **kw,
         )
+    if second.status < 0:
+        return None
+    e_rep = float(np.exp(second.y_events[1][0][1])) if second.t_events[1].size else None
     if second.t_events[0].size:
-        return float(np.exp(second.y_events[0][0][1]))
-    return None if second.status < 0 else 0.0
+        e = float(np.exp(second.y_events[0][0][1]))
+        return e, e if e_rep is None else e_rep
+    return 0.0, e_rep
+
+
+def scipy_restitution(alpha, beta, gamma, lam, budget=1e3):
+    """The restitution of `scipy_rebound` (None where scipy gives up)."""
+    both = scipy_rebound(alpha, beta, gamma, lam, budget)
+    return None if both is None else both[0]
 
 
 FLOOR = 1e-8  # 100·atol: the slowest rebound resolved at the defaults, in v0
@@ -246,9 +271,10 @@ def verify_outcomes(rows, kinds, out, sample=450, seed=1):
     for verdict in (jc.Outcome.SEPARATED, jc.Outcome.CAPTURED):
         pool = np.flatnonzero(outcome == verdict)
         picked = rng.choice(pool, min(sample, pool.size), replace=False)
-        ref = [scipy_restitution(rows["alpha"][i], rows["beta"][i], rows["gamma"][i], lam[i]) for i in picked]
-        undecided = np.array([r is None for r in ref])
-        ref = np.array([np.nan if r is None else r for r in ref])
+        both = [scipy_rebound(rows["alpha"][i], rows["beta"][i], rows["gamma"][i], lam[i]) for i in picked]
+        undecided = np.array([r is None for r in both])
+        ref = np.array([np.nan if r is None else r[0] for r in both])
+        ref_rep = np.array([np.nan if r is None or r[1] is None else r[1] for r in both])
         says_separated = ref > FLOOR
         borderline = (ref > FLOOR / 2) & (ref < 2 * FLOOR)
         agree = (says_separated == (verdict == jc.Outcome.SEPARATED)) & ~undecided
@@ -263,6 +289,17 @@ def verify_outcomes(rows, kinds, out, sample=450, seed=1):
             both = agree & says_separated
             lines.append(
                 f"    max |e - e_scipy| where both separate: {np.max(np.abs(e[picked] - ref)[both]):.2e}"
+            )
+        gap = np.abs(np.asarray(out.restitution_no_attraction)[picked] - ref_rep)
+        known = np.isfinite(gap)
+        lines.append(
+            f"    no-attraction restitution against scipy on {int(known.sum())} rows: max |e_rep - scipy| "
+            f"{np.max(gap[known]):.2e}, off by > 1e-7 on {int(np.sum(gap[known] > 1e-7))}"
+        )
+        if verdict == jc.Outcome.CAPTURED:
+            t_c = np.asarray(out.contact_time)[picked]
+            lines.append(
+                f"    captured rows with a contact time (should be NaN): {int(np.sum(~np.isnan(t_c)))}"
             )
         for i in picked[disagree][:5]:
             k = list(picked).index(i)
@@ -293,6 +330,93 @@ def verify_outcomes(rows, kinds, out, sample=450, seed=1):
     return lines
 
 
+# The band near the separation boundary (issue 32): within 1 % of the boundary's Λ on either side.
+BAND = 0.01
+BAND_KINDS = {  # name: (α, β, γ)
+    "kuwabara-kono": (1.5, 0.5, 1.0),
+    "tsuji": (1.5, 0.25, 1.0),
+    "lee-herrmann": (1.5, 0.0, 1.0),
+    "linear": (1.0, 0.0, 1.0),
+    **{f"nonnewtonian n={n:.3g}": (1.5, 1.0, float(n)) for n in np.geomspace(0.05, 3.0, 24)},
+}
+BAND_TIGHT = dict(rtol=1e-12, atol=1e-14)
+
+
+@jax.jit
+def _dimensionless(alpha, beta, gamma, lam):
+    """Each collision as a power law with m* = K = v0 = 1 (so C = Λ, T = 1), at the defaults."""
+    unit = jc.Contact(1.0, 1.0, 1.0)
+    one = lambda a, b, g, c: jc.collide(jc.PowerLaw(a, b, g, c, 1.0), unit, 1.0)  # noqa: E731
+    return jax.vmap(one)(alpha, beta, gamma, lam)
+
+
+@jax.jit
+def _dimensionless_tight(alpha, beta, gamma, lam):
+    unit = jc.Contact(1.0, 1.0, 1.0)
+    one = lambda a, b, g, c: jc.collide(jc.PowerLaw(a, b, g, c, 1.0), unit, 1.0, **BAND_TIGHT)  # noqa: E731
+    return jax.vmap(one)(alpha, beta, gamma, lam)
+
+
+def boundaries(lo=-3.0, hi=10.0, steps=44):
+    """log10 Λ of each band kind's separation boundary at the defaults, by bisection of the ODE
+    path (inf where it separates up to Λ = 10^hi)."""
+    ex = [jnp.asarray([v[i] for v in BAND_KINDS.values()]) for i in range(3)]
+    low, high = np.full(len(BAND_KINDS), lo), np.full(len(BAND_KINDS), hi)
+    top = np.asarray(_dimensionless(*ex, jnp.asarray(10.0**high)).separated)
+    for _ in range(steps):
+        mid = 0.5 * (low + high)
+        sep = np.asarray(_dimensionless(*ex, jnp.asarray(10.0**mid)).separated)
+        low, high = np.where(sep, mid, low), np.where(sep, high, mid)
+    return np.where(top, np.inf, 0.5 * (low + high))
+
+
+def near_boundary(points=16, seed=3):
+    """The band within 1 % of every kind's boundary, at the default and tight tolerances: the
+    outcomes (none EXHAUSTED), and every row against scipy. Returns lines to print."""
+    rng = np.random.default_rng(seed)
+    log_b = boundaries()
+    lines = []
+    reach = np.isfinite(log_b)
+    lines.append(
+        "Near the separation boundary (within 1 % of its Λ, both sides): boundaries log10 Λ_b "
+        + ", ".join(f"{k} {b:.4f}" for k, b in zip(BAND_KINDS, log_b, strict=True))
+    )
+    names = [k for k, r in zip(BAND_KINDS, reach, strict=True) if r]
+    ex = np.array([BAND_KINDS[k] for k in names])
+    lam = 10.0 ** np.repeat(log_b[reach], points) * (1.0 + rng.uniform(-BAND, BAND, points * len(names)))
+    ex = np.repeat(ex, points, axis=0)
+    refs = [scipy_rebound(*e, x) for e, x in zip(ex, lam, strict=True)]
+    ref_e = np.array([np.nan if r is None else r[0] for r in refs])
+    ref_rep = np.array([np.nan if r is None or r[1] is None else r[1] for r in refs])
+    for label, run, atol in (
+        ("defaults", _dimensionless, 1e-10),
+        ("rtol 1e-12", _dimensionless_tight, 1e-14),
+    ):
+        out = run(*(jnp.asarray(ex[:, i]) for i in range(3)), jnp.asarray(lam))
+        outcome = np.asarray(out.outcome)
+        floor = 100 * atol
+        says = ref_e > floor
+        borderline = (ref_e > floor / 2) & (ref_e < 2 * floor)
+        sep = outcome == jc.Outcome.SEPARATED
+        wrong = (sep != says) & ~borderline & np.isfinite(ref_e)
+        both = sep & says
+        rep = np.abs(np.asarray(out.restitution_no_attraction) - ref_rep)
+        lines.append(
+            f"  {label}: {len(lam)} rows ({len(names)} kinds); SEPARATED {int(sep.sum())}, CAPTURED "
+            f"{int(np.sum(outcome == jc.Outcome.CAPTURED))}, "
+            f"EXHAUSTED {int(np.sum(outcome == jc.Outcome.EXHAUSTED))} "
+            f"(max steps {int(np.max(np.asarray(out.num_steps)))}); "
+            f"verdict differs from scipy's on {int(wrong.sum())} "
+            f"(borderline, scipy's e within 2x of {floor:g}: {int(borderline.sum())}; scipy failed: "
+            f"{int(np.sum(~np.isfinite(ref_e)))}); max |e - scipy| where both separate "
+            f"{np.max(np.abs(np.asarray(out.restitution) - ref_e)[both]) if both.any() else np.nan:.2e}; "
+            f"max |e_rep - scipy| {np.nanmax(rep):.2e}"
+        )
+    beyond = [k for k, r in zip(BAND_KINDS, reach, strict=True) if not r]
+    lines.append(f"  (kinds whose boundary lies beyond Λ = 1e10: {beyond})")
+    return lines
+
+
 def main():
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 10**5
     rows, kinds = draw(n)
@@ -313,6 +437,8 @@ def main():
     for line in lines:
         log.say(line)
     for line in check_derivatives(rows, kinds, out):
+        log.say(line)
+    for line in near_boundary():
         log.say(line)
     log.append()
 

@@ -112,7 +112,8 @@ def collide(
     Computations run in `v0`'s floating dtype (JAX's default float dtype for Python numbers or
     integers). `outcome` says how each collision ended ([`Outcome`][]): an over-damped one that
     cannot return to δ = 0 within `max_scaled_time` contact-time scales is CAPTURED, with
-    restitution 0; a solve that runs out of `max_steps` is EXHAUSTED, with every float field NaN.
+    restitution 0 and no contact time (NaN), its other fields answers as for a separated one; a
+    solve that runs out of `max_steps` is EXHAUSTED, with every float field NaN.
 
     Called eagerly (concrete inputs, no `mesh`), the compiled solve is kept between processes in
     jaxcontact's cache (docs/startup.md); under your own `jit`, `vmap` or `grad` nothing of that
@@ -160,7 +161,8 @@ def trajectory(
     **Arguments:**
 
     - `model`, `contact`, `v0`, `**solver_options`: as for [`collide`][] (SI units; v0 in m/s).
-    - `n`: the number of evenly spaced samples from first touch to separation.
+    - `n`: the number of evenly spaced samples from first touch to separation (for a captured
+        collision, to four times its repulsive time, or 10 T where that is NaN).
 
     **Returns:**
 

@@ -174,16 +174,26 @@ def check_recovery(table3, method):
 
 def collision_invariants(out, mass, v0, stiffness, alpha) -> dict:
     """Counts of rows breaking each invariant a `Collision` must satisfy, whatever the input (SI
-    units; arrays of one row per collision). Every count should be 0. Shared by the property tests
-    and `benchmarks/physical_range_sweep.py`."""
-    names = [f.name for f in dataclasses.fields(out) if f.name not in ("separated", "num_steps")]
+    units; arrays of one row per collision, none of them EXHAUSTED, INVALID or OUTSIDE_TABLE).
+    Every count should be 0. Shared by the property tests and
+    `benchmarks/physical_range_sweep.py`. A captured collision has every field finite but its
+    contact time (NaN, checked by the callers) and maybe its repulsive time, e = 0, and the
+    momentum identity with e = 0 (its attraction brings it to rest)."""
+    names = [f.name for f in dataclasses.fields(out) if f.name not in ("separated", "num_steps", "outcome")]
     f = {name: np.asarray(getattr(out, name)) for name in names}
     separated = np.asarray(out.separated)
     e = f["restitution"]
     bound = (5.0 * mass * v0**2 / (4.0 * stiffness)) ** 0.4
+    # (The repulsive time is NaN where the solve does not resolve the time of the force's turn,
+    # heavily damped: docs/reliability.md.)
+    finite = np.all([np.isfinite(x) for name, x in f.items() if "time" not in name], axis=0)
+    change = (f["impulse_repulsive"] - f["impulse_attractive"]) / (mass * v0)
     return {
-        "non-finite": int(np.sum(~np.all([np.isfinite(x) for x in f.values()], axis=0))),
+        "non-finite": int(np.sum(~finite | (separated & ~np.isfinite(f["contact_time"])))),
         "e outside [0, 1]": int(np.sum((e < 0) | (e > 1))),
+        "e_rep outside [e, 1]": int(
+            np.sum((f["restitution_no_attraction"] < e * (1 - 1e-12)) | (f["restitution_no_attraction"] > 1))
+        ),
         "repulsive_time > contact_time": int(np.sum(f["repulsive_time"] > f["contact_time"] * (1 + 1e-12))),
         "max_force < 0": int(np.sum(f["max_force"] < 0)),
         "max_overlap above the elastic bound": int(
@@ -191,6 +201,7 @@ def collision_invariants(out, mass, v0, stiffness, alpha) -> dict:
         ),
         "impulses negative": int(np.sum((f["impulse_repulsive"] < 0) | (f["impulse_attractive"] < 0))),
         "not separated but e != 0": int(np.sum(~separated & (e != 0))),
+        "momentum identity off by > 1e-9 m*v0": int(np.sum(np.abs(change - (1 + e)) > 1e-9)),
     }
 
 

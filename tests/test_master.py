@@ -225,14 +225,16 @@ REPULSIVE = ("restitution_no_attraction", "repulsive_time", "max_overlap", "max_
 
 def _check_captured(fast, slow, v0):
     """The master path's captured collisions against tight ODE solves: e_rep within 1e-7, the
-    repulsive time and overlap within 1e-5 relative, the peak force within 2e-3, the impulses
-    from them exactly; e = 0, no contact time, outcome CAPTURED, on both paths."""
+    overlap within 1e-5 relative, the peak force within 2e-3, the impulses from them exactly;
+    e = 0, no contact time, outcome CAPTURED, on both paths; no repulsive time on the master path
+    (ill-conditioned when heavily damped: not tabulated)."""
     for out in (fast, slow):
         assert np.all(np.asarray(out.outcome) == jc.Outcome.CAPTURED)
         assert np.all(np.asarray(out.restitution) == 0.0) and np.all(np.isnan(np.asarray(out.contact_time)))
     e_fast, e_slow = np.asarray(fast.restitution_no_attraction), np.asarray(slow.restitution_no_attraction)
     np.testing.assert_allclose(e_fast, e_slow, atol=1e-7, rtol=0)
-    for field, tol in (("repulsive_time", 1e-5), ("max_overlap", 1e-5), ("max_force", 2e-3)):
+    assert np.all(np.isnan(np.asarray(fast.repulsive_time)))
+    for field, tol in (("max_overlap", 1e-5), ("max_force", 2e-3)):
         got, ref = np.asarray(getattr(fast, field)), np.asarray(getattr(slow, field))
         np.testing.assert_allclose(got, ref, rtol=tol, err_msg=field)
     momentum = CONTACT.mass * np.asarray(v0)
@@ -326,7 +328,7 @@ def test_the_linear_spring_dashpot_beyond_critical_damping_has_its_closed_form()
     force = 10.0**log_lam * np.sqrt(k * m) * v0
     got = {f: np.array([float(getattr(c, f)) for c in fast]) for f in REPULSIVE}
     np.testing.assert_allclose(got["restitution_no_attraction"], e_rep, atol=1e-7, rtol=0)
-    np.testing.assert_allclose(got["repulsive_time"], t_star, rtol=1e-5)
+    assert np.all(np.isnan(got["repulsive_time"])) and np.all(t_star > 0)
     np.testing.assert_allclose(got["max_overlap"], overlap, rtol=1e-5)
     np.testing.assert_allclose(got["max_force"], force, rtol=2e-3)
     assert all(int(c.outcome) == jc.Outcome.CAPTURED and float(c.restitution) == 0.0 for c in fast)
@@ -399,7 +401,9 @@ def test_beyond_the_repulsive_table_it_refuses():
         jc.Outcome.OUTSIDE_TABLE,
     ]
     for field in REPULSIVE + ("restitution", "impulse_repulsive", "impulse_attractive"):
-        assert np.all(np.isfinite(np.asarray(getattr(out, field))[:2])), field
+        # (A captured collision has no repulsive time on the master path.)
+        finite = [0] if field == "repulsive_time" else [0, 1]
+        assert np.all(np.isfinite(np.asarray(getattr(out, field))[finite])), field
         assert np.isnan(float(getattr(out, field)[2])), field
     d = jax.jit(jax.jacfwd(lambda c: f(c, v0).restitution_no_attraction))(jnp.log(kk.damping))
     assert np.all(np.isfinite(np.asarray(d)[:2])) and np.isnan(float(d[2]))
@@ -434,7 +438,7 @@ def test_the_derivatives_beyond_the_boundary_match_central_differences_of_the_od
             # (A PowerLaw with a table's exponents is served by that table.)
             model = jc.PowerLaw(alpha, beta, gamma, jnp.exp(log_c), stiffness)
             c = jc.collide(model, CONTACT, 1.0, method="master")
-            return jnp.stack([c.restitution_no_attraction, c.repulsive_time, c.max_overlap])
+            return jnp.stack([c.restitution_no_attraction, c.max_overlap])
 
         log_c = jnp.log(damping)
         fast.append((np.asarray(out(log_c)), np.asarray(jax.jacfwd(out)(log_c))))
@@ -444,12 +448,13 @@ def test_the_derivatives_beyond_the_boundary_match_central_differences_of_the_od
             args.append((*(full(a) for a in moved), jnp.ones(1)))
     slow = _reference(args, CAPTURED_BUDGET)
     for k, (name, n, x) in enumerate(cases):
-        plus, minus = (np.array([float(getattr(slow, f)[2 * k + j]) for f in REPULSIVE[:3]]) for j in (0, 1))
+        fields = ("restitution_no_attraction", "max_overlap")
+        plus, minus = (np.array([float(getattr(slow, f)[2 * k + j]) for f in fields]) for j in (0, 1))
         central = (plus - minus) / (2 * h)
         value, derivative = fast[k]
         # e_rep absolute, the others relative to their values.
-        scale = np.array([1.0, value[1], value[2]])
-        assert np.all(np.abs(derivative - central) / scale < np.array([1e-6, 1e-4, 1e-4])), (
+        scale = np.array([1.0, value[1]])
+        assert np.all(np.abs(derivative - central) / scale < np.array([1e-6, 1e-4])), (
             name,
             n,
             x,

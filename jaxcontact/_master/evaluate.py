@@ -155,7 +155,8 @@ def _dimensionless(table: MasterTable, s: Scale, x, where) -> ScaledCollision:
 
 def _captured(table: MasterTable, s: Scale, y, where, dimensionless: ScaledCollision) -> ScaledCollision:
     """`dimensionless` with the collisions beyond the separation boundary (`NOT_SEPARATED`) as
-    captured: e = 0, no contact time, the fields of the repulsive phase from the repulsive table
+    captured: e = 0, no contact time or repulsive time, the other fields of the repulsive phase from
+    the repulsive table
     (at y clipped onto its range elsewhere, so that no NaN reaches a derivative; evaluated only
     where a batch has such a collision)."""
     rep = table.repulsive
@@ -173,7 +174,11 @@ def _captured(table: MasterTable, s: Scale, y, where, dimensionless: ScaledColli
         restitution=pick(0.0, d.restitution),
         restitution_no_attraction=pick(e_rep, d.restitution_no_attraction),
         contact_time=pick(jnp.nan, d.contact_time),
-        repulsive_time=pick(f["repulsive_time"], d.repulsive_time),
+        # Not given: the time of a heavily damped collision's turn to attraction is ill-conditioned
+        # (its rebound creeps along the curve where the force vanishes), and the tight solves the
+        # table was built from do not resolve it to 1e-6 everywhere (the ODE path gives it where
+        # it does, NaN elsewhere).
+        repulsive_time=pick(jnp.nan, d.repulsive_time),
         max_overlap=pick(f["max_overlap"], d.max_overlap),
         max_force=pick(f["max_force"], d.max_force),
         # By Newton's second law, exactly: the rebound reaches e_rep, and the attraction stops it.

@@ -38,7 +38,7 @@ class Outcome(enum.IntEnum):
     | `restitution` | e = -v_end/v0 at δ = 0 | 0 | NaN |
     | `restitution_no_attraction` | -v/v0 where the force turns attractive (or e) | the same, > 0 | NaN |
     | `contact_time` | until δ = 0, s | NaN: it has no end | NaN |
-    | `repulsive_time` | until the force turns attractive, s | the same | NaN |
+    | `repulsive_time` | until the force turns attractive, s | the same (or NaN: below) | NaN |
     | `max_overlap` | δ_max, m | the same | NaN |
     | `max_force` | the first peak of the repulsive force, N | the same | NaN |
     | `impulse_repulsive` | m*·v0·(1 + e_rep), N s | the same | NaN |
@@ -46,9 +46,14 @@ class Outcome(enum.IntEnum):
     | `separated` | True | False | False |
     | `num_steps` | accepted steps (0 on the master path) | the same | the steps taken |
 
+    The repulsive time is NaN, with either outcome, where the solve does not resolve the time of
+    the force's turn to attraction to 1e-6 of it: a heavily damped rebound creeps along the curve
+    where the force vanishes, and crosses it at an ill-conditioned time (its speed there is still
+    an answer).
+
     On the master path, a collision beyond the tabulated separation boundary is CAPTURED, with
     the fields of the repulsive phase from the repulsive tables where they cover it, and NaN
-    with `OUTSIDE_TABLE` where they do not (docs/master.md).
+    with `OUTSIDE_TABLE` where they do not, and no repulsive time (docs/master.md).
     """
 
     SEPARATED = 0

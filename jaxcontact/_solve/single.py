@@ -35,9 +35,10 @@ def trajectory_one(
     inputs are invalid (as for a `Collision`)."""
     problem, s = problem_of(model, contact, v0)
     # A captured collision has no contact time: its samples run to four times its repulsive
-    # time, through the creep that follows.
+    # time, through the creep that follows (to 10 T where that time is not resolved).
     end = jax.lax.stop_gradient(solve_scaled(problem, options, v0.dtype))
-    t_end = jnp.where(end.separated, end.contact_time, 4.0 * end.repulsive_time)
+    creep = jnp.where(jnp.isfinite(end.repulsive_time), 4.0 * end.repulsive_time, 10.0)
+    t_end = jnp.where(end.separated, end.contact_time, creep)
     rtol, atol, _ = options.tolerances(v0.dtype)
     ts = t_end * jnp.linspace(0.0, 1.0, n, dtype=v0.dtype)
     sol = diffrax.diffeqsolve(
