@@ -138,8 +138,12 @@ def test_both_modes_match_central_differences_of_tight_solves(name):
     for jac in (forward, reverse):
         err = _relative(jac, central, x, values)[:, checked]
         assert np.max(err) < 1e-6, (name, np.unravel_index(np.argmax(err), err.shape), np.max(err))
-    # The two modes transpose one linear map: they agree to rounding.
-    np.testing.assert_allclose(forward, reverse, rtol=1e-9, atol=1e-12 * np.abs(forward).max())
+    # The two modes transpose one linear map: they agree to rounding. (Not yet the peak force's of
+    # the models above, whose derivative is wrong at some points: there the two modes differ too,
+    # by up to 5 % for Lee-Herrmann and 200 % for the dashpot, a clue to the same bug.)
+    np.testing.assert_allclose(
+        forward[:, checked], reverse[:, checked], rtol=1e-9, atol=1e-12 * np.abs(forward).max()
+    )
 
 
 @pytest.mark.xfail(strict=True, reason="the peak force's derivatives are off at 8 of 33 points (issue 32)")
