@@ -31,7 +31,7 @@ lint: $(STAMP_TEST)
 	$(BIN)/ruff format --check .
 
 # The slowest test files first, so that the two workers finish together.
-SLOW_FIRST := tests/test_notebooks.py tests/test_posterior_sbc.py tests/test_posterior.py tests/test_calibrate.py tests/test_calibrate_soft.py tests/test_calibrate_master.py tests/test_reproduce.py tests/test_lammps.py tests/test_lammps_soften.py tests/test_lammps_example.py tests/test_lammps_hopper.py tests/test_calibrate_optax.py tests/test_batching.py tests/test_bad_input.py tests/test_gradients.py tests/test_properties.py tests/test_master.py
+SLOW_FIRST := tests/test_notebooks.py tests/test_captured.py tests/test_posterior_sbc.py tests/test_posterior.py tests/test_calibrate.py tests/test_calibrate_soft.py tests/test_calibrate_master.py tests/test_reproduce.py tests/test_lammps.py tests/test_lammps_soften.py tests/test_lammps_example.py tests/test_lammps_hopper.py tests/test_calibrate_optax.py tests/test_batching.py tests/test_bad_input.py tests/test_gradients.py tests/test_properties.py tests/test_master.py
 TESTS := $(SLOW_FIRST) $(filter-out $(SLOW_FIRST),$(sort $(wildcard tests/test_*.py)))
 
 test: $(STAMP_TEST) lint docs
