@@ -16,6 +16,17 @@ from scipy.special import gamma as gamma_fn
 # shape). Tight: float64 at rtol 1e-12.
 TIGHT = dict(rtol=1e-12, atol=1e-14, max_steps=4096, solver=diffrax.Tsit5())
 VELOCITIES = np.array([0.05, 0.8, 1.6, 2.6])
+# The float fields of a `Collision`.
+FLOAT_FIELDS = (
+    "restitution",
+    "restitution_no_attraction",
+    "contact_time",
+    "repulsive_time",
+    "max_overlap",
+    "max_force",
+    "impulse_repulsive",
+    "impulse_attractive",
+)
 V0 = np.linspace(0.8, 2.6, 12)  # the paper's particle/wall range, 12 points
 
 

@@ -7,6 +7,8 @@ from concurrent.futures import ThreadPoolExecutor
 from bad_input_cases import CASES, CLI_CASES, cli_row, message, run_cli, TABLE, table
 import pytest
 
+from helpers import FLOAT_FIELDS
+
 
 @pytest.mark.parametrize("what, call, words", CASES, ids=[c[0] for c in CASES])
 def test_bad_input_names_the_argument_and_the_value(tmp_path, what, call, words):
@@ -55,16 +57,7 @@ def test_traced_invalid_input_is_nan_and_flagged():
 
     import jaxcontact as jc
 
-    floats = [
-        "restitution",
-        "restitution_no_attraction",
-        "contact_time",
-        "repulsive_time",
-        "max_overlap",
-        "max_force",
-        "impulse_repulsive",
-        "impulse_attractive",
-    ]
+    floats = list(FLOAT_FIELDS)
     # Every float field of the record is in the list (a field added later must be checked too).
     assert set(floats) == {f.name for f in dataclasses.fields(jc.Collision)} - {
         "outcome",

@@ -4,7 +4,7 @@ tolerance (tests/helpers.py), field by field."""
 import numpy as np
 import pytest
 
-from helpers import hertz_stiffness, reference_collision, TIGHT
+from helpers import FLOAT_FIELDS, hertz_stiffness, reference_collision, TIGHT
 import jaxcontact as jc
 
 V = np.array([0.3, 1.0, 2.6])
@@ -27,16 +27,7 @@ CONTACTS = {
     "NY on SS wall": lambda m: jc.Contact.sphere_wall(m["NY"], m["SS"]),
     "Al and GB spheres": lambda m: jc.Contact.sphere_sphere(m["Al"], m["GB"]),
 }
-FIELDS = [
-    "restitution",
-    "restitution_no_attraction",
-    "contact_time",
-    "repulsive_time",
-    "max_overlap",
-    "max_force",
-    "impulse_repulsive",
-    "impulse_attractive",
-]
+FIELDS = list(FLOAT_FIELDS)
 
 
 @pytest.mark.parametrize("contact_name", list(CONTACTS))
