@@ -55,13 +55,26 @@ class Reference:
 
 
 def reference_collision(
-    mass, stiffness, damping, alpha, beta, gamma, v0, rtol=1e-12, budget=1e3, method="DOP853"
+    mass,
+    stiffness,
+    damping,
+    alpha,
+    beta,
+    gamma,
+    v0,
+    rtol=1e-12,
+    budget=1e3,
+    method="DOP853",
+    repulsive_only=False,
 ) -> Reference:
     """Solve m δ'' = -K max(δ,0)^α - C max(δ,0)^β sign(v)|v|^γ (SI units) with scipy (`method`:
     DOP853, or Radau for stiff, heavily damped collisions), integrating ∫F dt as a third state,
     with events at maximum overlap, at the force turning attractive and at separation, for
     `budget` times the time scale T = D/v0 (D = (m v0²/K)^(1/(1+α)); jaxcontact's
-    `max_scaled_time`). Collisions that do not separate within it are integrated to its end."""
+    `max_scaled_time`). Collisions that do not separate within it are integrated to its end.
+    `repulsive_only`: stop where the force turns attractive (heavily damped collisions, whose slow
+    attractive creep scipy takes minutes over): the fields of the repulsive phase only, the others
+    NaN, and `separated` False unless it separated first."""
 
     def force(d, v):
         dp = max(d, 0.0)
@@ -85,6 +98,7 @@ def reference_collision(
         return -(stiffness * dp ** (alpha - beta) + damping * math.copysign(abs(y[1]) ** gamma, y[1]))
 
     attraction.direction = 1
+    attraction.terminal = repulsive_only
 
     def turning(t, y):
         return y[1]
@@ -103,14 +117,18 @@ def reference_collision(
         dense_output=True,
     )
     assert sol.status in (0, 1), f"reference collision failed: {sol.message}"
-    separated = sol.status == 1
+    separated = sol.status == 1 and len(sol.t_events[0]) > 0
+    stopped = sol.status == 1 and not separated  # at the turn (`repulsive_only`)
     t_end, y_end = (sol.t_events[0][0], sol.y_events[0][0]) if separated else (sol.t[-1], sol.y[:, -1])
     if len(sol.t_events[1]):
         t_rep, y_rep = sol.t_events[1][0], sol.y_events[1][0]
     else:
         assert separated, "reference collision: the force never turned attractive"
         t_rep, y_rep = t_end, y_end
-    t_turn = sol.t_events[2][0]
+    # (Maximum overlap; where the force turns attractive at once after it, as a nearly constant
+    # dashpot force |v|^0.05 does, scipy may locate the turn to attraction first: the two coincide.)
+    turned = len(sol.t_events[2]) > 0
+    t_turn = sol.t_events[2][0] if turned else t_rep
     # The largest repulsive force: a fine grid over the compression, then a bounded refinement.
     grid = np.linspace(0.0, t_turn, 4001)
     mags = np.array([-force(*sol.sol(t)[:2]) for t in grid])
@@ -123,14 +141,14 @@ def reference_collision(
         )
         best = max(best, -res.fun)
     return Reference(
-        restitution=-y_end[1] / v0 if separated else 0.0,
+        restitution=-y_end[1] / v0 if separated else math.nan if stopped else 0.0,
         restitution_no_attraction=-y_rep[1] / v0,
         contact_time=t_end if separated else math.nan,
         repulsive_time=t_rep,
-        max_overlap=sol.y_events[2][0][0],
+        max_overlap=sol.y_events[2][0][0] if turned else y_rep[0],
         max_force=best,
         impulse_repulsive=-y_rep[2],
-        impulse_attractive=y_end[2] - y_rep[2],
+        impulse_attractive=math.nan if stopped else y_end[2] - y_rep[2],
         separated=bool(separated),
         final_speed=abs(float(y_end[1])),
     )

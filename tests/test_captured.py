@@ -217,15 +217,22 @@ def _cases(multiples):
 
 @pytest.fixture(scope="module")
 def beyond():
-    """Every model from 0.5 to 100 times its boundary at the defaults, and scipy through the
-    repulsive phase and a little beyond (20 T; Radau where heavily damped, which is stiff). (The
-    captured verdicts themselves are checked against scipy over the whole budget by
+    """Every model from 0.5 to 100 times its boundary at the defaults, and scipy: over the whole
+    time budget below the boundary, 20 T at twice it (Radau where heavily damped, which is stiff;
+    LSODA for the shear-thinning dashpot), and to the force's turn beyond. (The captured verdicts
+    themselves are checked against scipy over the whole budget by
     `benchmarks/physical_range_sweep.py`, on hundreds of rows.)"""
     rows = []
     for (name, ex, c, out), m in zip(_cases(MULTIPLES), np.tile(MULTIPLES, len(MODELS)), strict=True):
-        # (Radau's Newton iteration fails on the |v|^0.05 of n = 0.05 at the turn: LSODA there.)
-        method = "DOP853" if m < 1 else "LSODA" if ex[2] < 0.1 else "Radau"
-        rows.append((name, m, out, reference_collision(M, HERTZ, c, *ex, V0, budget=20.0, method=method)))
+        # (DOP853 crawls through the turn of a shear-thinning dashpot, |v|^n with n < 1, and
+        # Radau's Newton iteration fails on it: LSODA there.)
+        method = "LSODA" if ex[2] < 1 else "DOP853" if m < 1 else "Radau"
+        # Below the boundary the whole budget (a near-critical rebound creeps back slowly); at
+        # twice it 20 T, to check the capture; beyond, only to the force's turn (scipy would
+        # take minutes over each slow attractive creep).
+        budget = 1e3 if m < 1 else 20.0
+        ref = reference_collision(M, HERTZ, c, *ex, V0, budget=budget, method=method, repulsive_only=m > 2)
+        rows.append((name, m, out, ref))
     return rows
 
 
@@ -234,16 +241,18 @@ def test_captured_fields_against_scipy(beyond):
     """From 0.5 to 100 times the separation boundary, at the defaults: the no-attraction
     restitution within 1e-7 of scipy, δ_max and the peak force within 1e-6 relative, the repulsive
     impulse within 1e-7·m*·v0, the repulsive time within 1e-6 relative where it is a number (NaN
-    only where the time of the force's turn is not resolved: heavily damped, 10 times the boundary
-    and more, docs/reliability.md); the outcome and the restitution as scipy's below the boundary
-    (separated there within 20 T); the contact time NaN exactly where captured, and a captured
-    collision's attractive impulse m*·v0·e_rep."""
+    only where the time of the force's turn is not resolved: a heavily damped rebound that creeps,
+    e_rep below 1e-2, docs/solve.md); the outcome and the restitution as scipy's below the boundary
+    (separated there), captured as scipy's at twice it (not back within 20 T); the contact time NaN
+    exactly where captured, and a captured collision's attractive impulse m*·v0·e_rep."""
     for name, m, out, ref in beyond:
         label = f"{name} at {m}x the boundary"
         assert out.outcome in (jc.Outcome.SEPARATED, jc.Outcome.CAPTURED), label
         assert out.restitution_no_attraction == pytest.approx(ref.restitution_no_attraction, abs=1e-7), label
         if np.isnan(out.repulsive_time):
-            assert m >= 10, label
+            # (Only where the rebound creeps along the force's zero: measured for e_rep from
+            # 2e-6 to 3e-3 here, captured and separating; none above 0.02.)
+            assert ref.restitution_no_attraction < 1e-2, label
         else:
             assert out.repulsive_time == pytest.approx(ref.repulsive_time, rel=1e-6), label
         assert out.max_overlap == pytest.approx(ref.max_overlap, rel=1e-6), label
@@ -258,7 +267,7 @@ def test_captured_fields_against_scipy(beyond):
             assert ref.separated and out.outcome == jc.Outcome.SEPARATED, label
             assert out.restitution == pytest.approx(ref.restitution, abs=1e-7), label
             assert out.impulse_attractive == pytest.approx(ref.impulse_attractive, abs=1e-7 * M * V0), label
-        if m >= 2 and name != "NN n=3":
+        if m == 2 and name != "NN n=3":
             assert not ref.separated and captured, label
 
 
@@ -283,7 +292,7 @@ def test_captured_derivatives_against_central_differences():
         return {f: jnp.concatenate([getattr(part, f) for part in parts]) for f in FIELDS}
 
     x = jnp.concatenate([log_c, n])
-    jac = jax.jacfwd(fields)(x)
+    jac, base = jax.jacfwd(lambda x: (fields(x), fields(x)), has_aux=True)(x)
     alpha, beta, gamma = (jnp.asarray([ex[i] for _, ex, _, _ in cases]) for i in range(3))
     h = 1e-5
     nn = np.array([name.startswith("NN") for name in names])
@@ -303,8 +312,11 @@ def test_captured_derivatives_against_central_differences():
         for field in FIELDS:
             tol = 1e-4 if field == "repulsive_time" else 1e-6
             value = float(getattr(up, field)[i])
-            if np.isnan(value):  # (a repulsive time not resolved: NaN, with its derivative)
-                assert np.isnan(float(jac[field][i, i])), (name, field)
+            if np.isnan(float(base[field][i])):
+                # (A repulsive time not resolved: NaN, and its derivative no answer either. It is
+                # that of the `where` that chose the NaN, 0, so that a loss which masks the field
+                # keeps a finite gradient.)
+                assert field == "repulsive_time", (name, field)
                 continue
             columns = [(i, i)] + ([(k + i, k + int(np.sum(nn[:i])))] if nn[i] else [])
             for row, column in columns:
