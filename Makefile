@@ -30,12 +30,14 @@ lint: $(STAMP_TEST)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 
-# The slowest test files first, so that the two workers finish together.
-SLOW_FIRST := tests/test_notebooks.py tests/test_captured.py tests/test_posterior_sbc.py tests/test_posterior.py tests/test_calibrate.py tests/test_calibrate_soft.py tests/test_calibrate_master.py tests/test_reproduce.py tests/test_lammps.py tests/test_lammps_soften.py tests/test_lammps_example.py tests/test_lammps_hopper.py tests/test_calibrate_optax.py tests/test_batching.py tests/test_bad_input.py tests/test_gradients.py tests/test_properties.py tests/test_master.py
+# The slowest test files first (summed seconds of a cold run with --durations, issue 32's stop), so
+# that the two workers finish together. (`--no-loadscope-reorder`: xdist would otherwise order the
+# files by their number of tests, and a file of five notebooks ran last.)
+SLOW_FIRST := tests/test_master.py tests/test_derivatives.py tests/test_calibrate.py tests/test_notebooks.py tests/test_reproduce.py tests/test_lammps_soften.py tests/test_lammps_hopper.py tests/test_api.py tests/test_posterior.py tests/test_captured.py tests/test_posterior_sbc.py tests/test_lammps_example.py tests/test_batching.py tests/test_gradients.py tests/test_lammps.py tests/test_calibrate_optax.py tests/test_reference.py tests/test_closed_forms.py tests/test_cli_fit.py tests/test_bad_input.py tests/test_calibrate_soft.py tests/test_cache.py tests/test_properties.py
 TESTS := $(SLOW_FIRST) $(filter-out $(SLOW_FIRST),$(sort $(wildcard tests/test_*.py)))
 
 test: $(STAMP_TEST) lint docs
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile $(TESTS)
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder $(TESTS)
 
 # The tests (not lint or docs) with XLA's CPU code limited to an instruction set, as on another CPU:
 # `make test-isa ISA=AVX2`. This jaxlib accepts SSE4_2, AVX, AVX2 and AVX512 (default SSE4_2, below
@@ -47,7 +49,7 @@ ISA ?= SSE4_2
 test-isa: $(STAMP_TEST)
 	XLA_FLAGS="$(strip --xla_cpu_max_isa=$(ISA) $(XLA_FLAGS))" \
 	JAX_COMPILATION_CACHE_DIR="$(CURDIR)/.pytest_cache/jax-compilation-isa-$(ISA)" \
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile $(TESTS)
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder $(TESTS)
 
 # The inner loop (under 3 minutes on 2 cores): the unit tests, without the notebooks, the full
 # reproduction, the slow calibration batches and the tests that start subprocesses.
