@@ -276,7 +276,8 @@ def test_captured_derivatives_against_central_differences():
     """d/d(ln C), and d/dn for the non-Newtonian dashpot, of every field of the repulsive phase, at
     2 times each model's boundary (captured, but at n = 3), forward mode, against central differences (step
     1e-5) of rtol-1e-12 solves: within 1e-6 relative (with a floor of 1e-3 of the field's value,
-    for derivatives that nearly vanish), the repulsive time within 1e-4 (at this damping the time
+    for derivatives that nearly vanish, and of 1e-9 for e_rep's, which the solve resolves to about
+    atol), the repulsive time within 1e-4 (at this damping the time
     of the force's turn is already ill-conditioned: the tight solve that differences it moves by
     about 1e-10 of it with the step). The no-attraction restitution's derivative in the damping is
     nonzero (negative)."""
@@ -322,7 +323,11 @@ def test_captured_derivatives_against_central_differences():
             for row, column in columns:
                 want = (float(getattr(up, field)[row]) - float(getattr(down, field)[row])) / (2 * h)
                 got = float(jac[field][i, column])
-                assert abs(got - want) <= tol * max(abs(want), 1e-3 * abs(value)), (
+                # (e_rep is resolved to about atol = 1e-10 in v0, the attraction condition's
+                # slack: its derivative to 10 times that, absolutely. Measured: NN n = 1 at twice
+                # its boundary, e_rep 2e-5, 4.8e-11 from the central difference.)
+                floor = 1e-9 if field == "restitution_no_attraction" else 0.0
+                assert abs(got - want) <= max(tol * max(abs(want), 1e-3 * abs(value)), floor), (
                     name,
                     field,
                     row,
