@@ -326,7 +326,11 @@ def test_captured_derivatives_against_central_differences():
                 # (e_rep is resolved to about atol = 1e-10 in v0, the attraction condition's
                 # slack: its derivative to 10 times that, absolutely. Measured: NN n = 1 at twice
                 # its boundary, e_rep 2e-5, 4.8e-11 from the central difference.)
-                floor = 1e-9 if field == "restitution_no_attraction" else 0.0
+                # (The impulses, m*·v0·(1 + e_rep) and m*·v0·(e_rep - e), to 1e-8 in m*·v0: e
+                # too is resolved absolutely.)
+                floor = {"restitution_no_attraction": 1e-9}.get(
+                    field, 1e-8 * M * V0 if "impulse" in field else 0.0
+                )
                 assert abs(got - want) <= max(tol * max(abs(want), 1e-3 * abs(value)), floor), (
                     name,
                     field,
