@@ -293,7 +293,12 @@ def test_captured_derivatives_against_central_differences():
         return {f: jnp.concatenate([getattr(part, f) for part in parts]) for f in FIELDS}
 
     x = jnp.concatenate([log_c, n])
-    jac, base = jax.jacfwd(lambda x: (fields(x), fields(x)), has_aux=True)(x)
+
+    def with_values(x):
+        values = fields(x)  # (one solve: its values ride along as the aux output)
+        return values, values
+
+    jac, base = jax.jacfwd(with_values, has_aux=True)(x)
     alpha, beta, gamma = (jnp.asarray([ex[i] for _, ex, _, _ in cases]) for i in range(3))
     h = 1e-5
     nn = np.array([name.startswith("NN") for name in names])
