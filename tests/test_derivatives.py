@@ -1,6 +1,5 @@
 """Exact derivatives at the default options, in both modes: every output field with respect to
-every model field, every contact field and v0, for every model (the peak force only for Tsuji and
-Hertz so far: `PEAK_FORCE_UNCHECKED`), against closed forms (Tsuji, the
+every model field, every contact field and v0, for every model, against closed forms (Tsuji, the
 linear spring-dashpot, Hertz) and central differences of tight (rtol 1e-12) solves, for the
 non-Newtonian dashpot over its whole range of n (0.05 to 3, light to heavy damping, up to near the
 separation boundary); their convergence as rtol tightens, from 1e-6 to 1e-12, shear-thinning
@@ -121,40 +120,19 @@ def test_the_non_newtonian_points_separate_over_the_range_of_e():
     assert np.all((e > 0.01) & (e < 1.0)) and e.min() < 0.2 and e.max() > 0.95, e
 
 
-# The peak force's derivatives disagree with central differences of tight solves at 8 of the 33
-# non-Newtonian points (by 1 % to 40 %: e.g. ∂F_max/∂v0 at μ = 1e6, n = 3, v0 = 1.7 m/s, where scipy
-# shows one smooth peak in compression, at 0.23 of it, so no switch of the argmax) and agree to
-# 1e-8 at the rest (measured at commit 3e8362c). Until that is mended, the field is left out of the
-# dashpot's comparison (`test_peak_force_derivatives_of_the_dashpot` shows it, as an expected
-# failure), and out of KK's, LH's and LSD's, not yet measured; Tsuji's and Hertz's agree.
-PEAK_FORCE_UNCHECKED = ("NonNewtonianDashpot", "KuwabaraKono", "LeeHerrmann", "LinearSpringDashpot")
-
-
 @pytest.mark.parametrize("name", list(CASES))
 def test_both_modes_match_central_differences_of_tight_solves(name):
+    """Every field's derivatives (the peak force's too), in both modes, within 1e-6 of central
+    differences of tight solves, and the two modes within rounding of each other."""
     x, values, forward, reverse, central, *_ = _derivatives(name)
     assert np.all(np.isfinite(forward)) and np.all(np.isfinite(reverse))
-    checked = [f != "max_force" or name not in PEAK_FORCE_UNCHECKED for f in FIELDS]
     for jac in (forward, reverse):
-        err = _relative(jac, central, x, values)[:, checked]
+        err = _relative(jac, central, x, values)
         assert np.max(err) < 1e-6, (name, np.unravel_index(np.argmax(err), err.shape), np.max(err))
-    # The two modes transpose one linear map: they agree to rounding. (Not yet the peak force's of
-    # the models above, whose derivative is wrong at some points: there the two modes differ too,
-    # by up to 5 % for Lee-Herrmann and 200 % for the dashpot, a clue to the same bug.)
-    np.testing.assert_allclose(
-        forward[:, checked], reverse[:, checked], rtol=1e-9, atol=1e-12 * np.abs(forward).max()
-    )
-
-
-@pytest.mark.xfail(strict=True, reason="the peak force's derivatives are off at 8 of 33 points (issue 32)")
-def test_peak_force_derivatives_of_the_dashpot():
-    """The peak force's derivatives in both modes against central differences of tight solves, for
-    the non-Newtonian dashpot over its range of n (see `PEAK_FORCE_UNCHECKED`)."""
-    x, values, forward, reverse, central, *_ = _derivatives("NonNewtonianDashpot")
-    i = FIELDS.index("max_force")
-    for jac in (forward, reverse):
-        err = _relative(jac, central, x, values)[:, i]
-        assert np.max(err) < 1e-6, (np.argmax(err), np.max(err))
+    # The two modes transpose one linear map: they agree to rounding. (Before issue 32 the peak
+    # force's did not, under `vmap`: `jnp.max`'s derivative missed the chosen entry by a last bit,
+    # at 9 of the dashpot's 33 points, 1 of Lee-Herrmann's.)
+    np.testing.assert_allclose(forward, reverse, rtol=1e-9, atol=1e-12 * np.abs(forward).max())
 
 
 @pytest.mark.parametrize("name", list(CASES))
@@ -291,9 +269,7 @@ def test_shear_thinning_derivatives_converge_from_rtol_1e_6_to_1e_12():
         forward, reverse = (np.asarray(a) for a in _ladder_jacobians(thetas, v0, rtol))
         assert np.all(np.isfinite(forward)), rtol
         np.testing.assert_allclose(forward, reverse, rtol=1e-9, atol=1e-12 * np.abs(forward).max())
-        # The peak force left out (see `PEAK_FORCE_UNCHECKED`).
-        checked = [f != "max_force" for f in FIELDS]
-        errors.append(np.max((np.abs(forward - central) / scale)[:, checked]))
+        errors.append(np.max(np.abs(forward - central) / scale))
     errors = np.array(errors)
     assert errors[list(LADDER_RTOLS).index(1e-8)] < 1e-6, errors
     assert errors[-1] < 1e-8, errors

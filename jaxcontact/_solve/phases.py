@@ -414,6 +414,10 @@ def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
     # The rebound speed where the repulsive phase ended.
     e_rep = -jnp.clip(problem.rate(y2[2])[0], -1.0, 0.0)
     forces = jnp.stack([problem.force(y[1], y[2]) for y in (jnp.array([0.0, 0.0, 1.0]), y0, y1)])
+    # The largest, chosen by its index, so that its derivative is the chosen one's. (`jnp.max`'s
+    # derivative finds the chosen entry by equality with the maximum; XLA computes the two in
+    # different loops, and under `vmap` a last bit between them made a zero derivative.)
+    max_force = forces[jnp.argmax(jax.lax.stop_gradient(forces))]
     nan = lambda x: jnp.where(ends.exhausted, jnp.nan, x)  # noqa: E731
     # (Not reached only where the repulsive phase outlasted the time budget.)
     repulsive = lambda x: nan(jnp.where(released, x, jnp.nan))  # noqa: E731
@@ -426,7 +430,7 @@ def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
         contact_time=nan(jnp.where(separated, t_end, jnp.nan)),
         repulsive_time=repulsive(jnp.where(resolved_turn, y2[0], jnp.nan)),
         max_overlap=nan(problem.overlap(y1[1])),
-        max_force=nan(jnp.max(forces)),
+        max_force=nan(max_force),
         impulse_repulsive=repulsive(1.0 + e_rep),
         # ≥ 0 exactly (the attraction slows the rebound); the clip keeps the integration error of a
         # creeping, barely attracted overlap from making it slightly negative.
