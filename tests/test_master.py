@@ -98,23 +98,34 @@ def fresh():
     return out
 
 
+# The accuracy docs/master.md ("Accuracy") promises at fresh points, per table: (restitution,
+# absolute; times, overlap and impulse, relative; peak force, relative), and for the non-Newtonian
+# dashpot below n = 0.55, where the upper edge bends from the physical boundary to its line.
+PROMISED = {
+    "fixed": (3e-9, 1e-6, 5e-4),
+    "NonNewtonianDashpot": (1.1e-7, 1.1e-6, 1.2e-3),
+    "bend": (1.2e-6, 1.2e-5, 1.2e-3),
+}
+
+
 @pytest.mark.parametrize("name", list(TABLES))
 def test_master_matches_the_ode_at_fresh_points(fresh, name):
-    """At 256 random points of each table's range that are not table points: restitution within
-    1e-7 of a tight ODE solve, the times and overlap within 1e-5 relative, the peak force within
-    2e-3 (it has kinks); for the non-Newtonian dashpot at n < 0.55, where the upper edge bends
-    from the physical boundary to its line, within 2e-6 and 2e-5 (docs/master.md, "Accuracy")."""
+    """At 256 random points of each table's range that are not table points, against a tight ODE
+    solve, at the accuracy docs/master.md promises (`PROMISED`): for Kuwabara-Kono, Tsuji,
+    Lee-Herrmann and the linear spring-dashpot the restitution within 3e-9, the times, overlap and
+    impulse within 1e-6 relative, the peak force (it has kinks where the largest of |F| at touch,
+    at the first force peak and at the deepest overlap changes) within 5e-4; for the non-Newtonian
+    dashpot 1.1e-7, 1.1e-6 and 1.2e-3, and at n < 0.55 1.2e-6, 1.2e-5 and 1.2e-3."""
     fast, slow = fresh[name]
     assert np.all(np.asarray(slow.separated)) and np.all(np.asarray(fast.separated))
     _, n = _fresh_points(name, COUNT, seed=len(name))
     bend = np.zeros(COUNT, bool) if n is None else n < 0.55
-    for where, e_tol, rel in ((~bend, 1e-7, 1e-5), (bend, 2e-6, 2e-5)):
+    main = PROMISED.get(name, PROMISED["fixed"])
+    for where, (e_tol, rel, force) in ((~bend, main), (bend, PROMISED["bend"])):
         np.testing.assert_allclose(fast.restitution[where], slow.restitution[where], atol=e_tol, rtol=0)
         for field in FIELDS[1:]:
             got, ref = np.asarray(getattr(fast, field))[where], np.asarray(getattr(slow, field))[where]
-            # The peak force (the largest of |F| at touch, at the first force peak and at the
-            # deepest overlap) has kinks where the largest changes.
-            tol = 2e-3 if field == "max_force" else rel
+            tol = force if field == "max_force" else rel
             np.testing.assert_allclose(got, ref, rtol=tol, err_msg=field)
 
 
