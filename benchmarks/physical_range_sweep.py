@@ -27,15 +27,16 @@ captured in both; rows whose scipy restitution lies within a factor 2 of that fl
 borderline. For the linear spring-dashpot the verdict has a closed form: the dimensionless
 oscillator ξ'' + Λξ' + ξ = 0 returns to ξ = 0 if and only if Λ < 2, with e = exp(-πΛ/√(4 - Λ²)).
 
-Last, the derivatives (issues 14 and 22): ∂e/∂(ln C, ln v0, γ) by forward mode at the defaults on
-every row, finite wherever the collision is, and on a sample of at least 2000 separated rows
-(0.001 < e < 0.999) against central differences of tight solves: none off by more than 1e-5.
-
 Then (issue 32) the captured rows' no-attraction restitution against scipy (the rebound speed
 where the force first vanishes, which every captured collision has), and a band within 1 % of
 every model's separation boundary (Λ_b by bisection of the ODE path; the non-Newtonian dashpot at
 24 values of n from 0.05 to 3), at the default and the tight tolerances: the outcome counts (no
 EXHAUSTED row), the verdicts against scipy, the restitutions against scipy.
+
+Last (the longest part: about 25 min at 10^5 rows on 2 cores), the derivatives (issues 14 and
+22): ∂e/∂(ln C, ln v0, γ) by forward mode at the defaults on every row, finite wherever the
+collision is, and on a sample of at least 2000 separated rows (0.001 < e < 0.999) against central
+differences of tight solves: none off by more than 1e-5.
 
 Run: `.venv/bin/python benchmarks/physical_range_sweep.py [N]` (default 10^5).
 """
@@ -234,15 +235,23 @@ def scipy_rebound(alpha, beta, gamma, lam, budget=1e3):
 
     separation.terminal, separation.direction = True, -1
     attraction.direction = -1
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # a trial step may overflow
-        second = solve_ivp(
-            rebound,
-            (t0 + start, budget),
-            [xi0, np.log(xi0**alpha * start)],
-            events=[separation, attraction],
-            **kw,
-        )
-    if second.status < 0:
+    second = None
+    # LSODA's dense output can miss the sign change its steps saw, and then scipy's event root
+    # find raises: Radau (stiff-capable too) takes over there; None if it fails as well.
+    for method in ("LSODA", "Radau"):
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # a trial step may overflow
+            try:
+                second = solve_ivp(
+                    rebound,
+                    (t0 + start, budget),
+                    [xi0, np.log(xi0**alpha * start)],
+                    events=[separation, attraction],
+                    **{**kw, "method": method},
+                )
+                break
+            except ValueError:
+                continue
+    if second is None or second.status < 0:
         return None
     e_rep = float(np.exp(second.y_events[1][0][1])) if second.t_events[1].size else None
     if second.t_events[0].size:
@@ -436,9 +445,9 @@ def main():
     log.say(f"Are the outcomes right? (scipy reference, {time.perf_counter() - t:.0f} s)")
     for line in lines:
         log.say(line)
-    for line in check_derivatives(rows, kinds, out):
-        log.say(line)
     for line in near_boundary():
+        log.say(line)
+    for line in check_derivatives(rows, kinds, out):
         log.say(line)
     log.append()
 
