@@ -68,6 +68,7 @@ bench: $(STAMP_TEST)
 	$(BIN)/python benchmarks/derivative_accuracy.py
 	$(BIN)/python benchmarks/master_timing.py
 	$(BIN)/python benchmarks/compile_timing.py
+	$(BIN)/python benchmarks/compile_floor.py
 	$(BIN)/python benchmarks/startup_timing.py
 	$(BIN)/python benchmarks/posterior_timing.py
 	$(BIN)/python benchmarks/posterior_sbc.py
