@@ -2,7 +2,8 @@
 non-Newtonian dashpot on a 4 mm steel bead (m* = 1.31 g, R* = 3.1 mm, E* = 44 GPa), n from 0.05 to
 3 and four dampings each (Λ = 0.02, 0.2, 0.5 and 1.5 at each velocity: e from about 0.99 to 0.2;
 Λ = 1.5 captures at n ≤ 0.3, and those rows are counted and left out), at 0.3, 1.7 and 4.6 m/s.
-Every output field (restitution, both contact times, δ_max, both impulses) is differentiated
+Every output field (restitution, both contact times, δ_max, both impulses, the peak force and the
+no-attraction restitution; the last two since issue 32) is differentiated
 with respect to (ln μ, n, ln v0) in forward mode (`jax.jacfwd`) and reverse mode (`jax.jacrev`),
 and compared with fourth-order central differences of tight solves (Tsit5, rtol
 1e-12, step 5e-4). The error is |J - J_ref| over each field's scale (the largest of |f| and
@@ -34,6 +35,8 @@ FIELDS = (
     "max_overlap",
     "impulse_repulsive",
     "impulse_attractive",
+    "max_force",
+    "restitution_no_attraction",
 )
 NS = (0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.2, 1.5, 2.0, 2.5, 3.0)
 LAMBDAS = (0.02, 0.2, 0.5, 1.5)  # at each velocity

@@ -124,6 +124,29 @@ def test_float32_within_documented_accuracy(contact):
     np.testing.assert_allclose(f32["contact_time"], f64.contact_time, rtol=5e-4)
 
 
+def test_float32_nearly_elastic_collisions_separate():
+    """Nearly elastic collisions in float32 (Λ from 1e-14 to 1e-6, where the turn to attraction
+    falls within the root finder's tolerance of separation) separate, with e within float32's
+    documented 5e-4 of 1 (the energy lost is O(Λ)) and the contact time within 5e-4 relative of
+    the elastic closed form, 2∫₀¹(1 - x^(5/2))^(-1/2)dx·ξ_max with ξ_max = (5/4)^(2/5) (m* = K =
+    v0 = 1), for the exponents of Kuwabara-Kono, Lee-Herrmann and the non-Newtonian dashpot at
+    n = 0.3, 1 and 3. (Once they came back captured, e = 0: the turn was located past separation,
+    and the attractive phase waited the whole budget for a crossing that had already happened.)"""
+    from helpers import hertz_contact_time_factor
+
+    lam = np.geomspace(1e-14, 1e-6, 9)
+    exponents = [(1.5, 0.5, 1.0), (1.5, 0.0, 1.0), (1.5, 1.0, 0.3), (1.5, 1.0, 1.0), (1.5, 1.0, 3.0)]
+    rows = np.array([(a, b, g, x) for a, b, g in exponents for x in lam], np.float32)
+    unit = jc.Contact(1.0, 1.0, 1.0)
+    one = lambda a, b, g, x: jc.collide(jc.PowerLaw(a, b, g, x, 1.0), unit, jnp.ones((), jnp.float32))  # noqa: E731
+    out = jax.jit(jax.vmap(one))(*jnp.asarray(rows.T))
+    assert out.restitution.dtype == jnp.float32
+    assert np.all(np.asarray(out.outcome) == jc.Outcome.SEPARATED), np.asarray(out.outcome)
+    np.testing.assert_allclose(np.asarray(out.restitution, float), 1.0, atol=5e-4, rtol=0)
+    elastic = hertz_contact_time_factor() * 1.25**0.4
+    np.testing.assert_allclose(np.asarray(out.contact_time, float), elastic, rtol=5e-4)
+
+
 def test_default_tolerance_accuracy(contact):
     """The defaults (rtol 1e-8, atol 1e-10) against the closed forms, at the accuracy the docs state
     (docs/solve.md, "Accuracy": restitution within about 1e-8 of a tight solve). Measured: the

@@ -305,9 +305,19 @@ def _run(problem: Scaled, options, dtype, names: tuple):
         # The force turns attractive at once where the rebound speed at which it would vanish is
         # below the solve's resolution (the slack): phase 2 then ends where it starts.
         slack = _slack(options, dtype)
-        at_once = go & (phase == 2) & (problem.attraction_margin(y[1], y[2], slack) <= 0)
+        turns_at_once = go & (phase == 2) & (problem.attraction_margin(y[1], y[2], slack) <= 0)
+        # Phase 3 separates where it starts where the turn was located at or past separation (a
+        # nearly elastic rebound turns attractive within the root finder's tolerance of δ = 0:
+        # in float32, the downcrossing of w = 0 it would wait for had already happened, and it
+        # ran to the time budget, captured, with e = 0).
+        separates_at_once = go & (phase == 3) & (y[1] <= 0)
+        at_once = turns_at_once | separates_at_once
         end = _integrate(sens, bound, phase, s, y, S, go & ~at_once, options, dtype)
-        mask = jnp.where(at_once, jnp.array([True, False]), end.mask)
+        mask = jnp.where(
+            turns_at_once,
+            jnp.array([True, False]),
+            jnp.where(separates_at_once, jnp.array([False, True]), end.mask),
+        )
         hit = jnp.any(mask)
         # (The force peak and maximum overlap can fall in one step, where the peak, listed first,
         # takes the event: the rate at the end says if it was both.)
