@@ -148,17 +148,7 @@ def _through_the_cache(run):
         return original_compiled(name, fn, args)
 
     def timed(fn, leaves, structure, static):
-        import equinox as eqx
-        import jax
-
-        out_structure = []
-
-        def flat(*xs):
-            out = fn(*eqx.combine(jax.tree.unflatten(structure, xs), static))
-            out_leaves, tree = jax.tree.flatten(out)
-            out_structure.append(tree)
-            return tuple(out_leaves)
-
+        flat, out_structure = cache.flat_function(fn, structure, static)
         row, executable, text = stages(flat, *leaves)
         rows[rows["_names"][-1]] = row
         targets = tuple(sorted(set(re.findall(r"custom_call @(\w+)", text))))

@@ -179,10 +179,9 @@ def _store(path: pathlib.Path, key: str, executable, out_structure, targets) -> 
     return True
 
 
-def _compile(fn, leaves, structure, static):
-    """`fn` compiled at the array `leaves` (of `structure`) and the `static` rest, as a function of
-    the flat leaves returning flat leaves: (the executable, its output's structure, the custom
-    calls it makes)."""
+def flat_function(fn, structure, static):
+    """`fn` as a function of the flat array leaves (of `structure`, with the `static` rest)
+    returning flat leaves, and a list that receives its output's structure when it is traced."""
     out_structure = []
 
     def flat(*xs):
@@ -191,6 +190,14 @@ def _compile(fn, leaves, structure, static):
         out_structure.append(tree)
         return tuple(out_leaves)
 
+    return flat, out_structure
+
+
+def _compile(fn, leaves, structure, static):
+    """`fn` compiled at the array `leaves` (of `structure`) and the `static` rest, as a function of
+    the flat leaves returning flat leaves: (the executable, its output's structure, the custom
+    calls it makes)."""
+    flat, out_structure = flat_function(fn, structure, static)
     lowered = jax.jit(flat).lower(*leaves)
     targets = tuple(sorted(set(re.findall(r"custom_call @(\w+)", lowered.as_text()))))
     return lowered.compile(), out_structure[0], targets
