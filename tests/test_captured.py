@@ -3,8 +3,8 @@ against references the solve did not produce: the linear spring-dashpot against 
 (Schwager & Pöschel 2007, the contact ending where the force vanishes) at damping ratios 0.5-10;
 Kuwabara-Kono, Tsuji and the non-Newtonian dashpot (n 0.05-3) against scipy from half to a hundred
 times their separation boundary; their derivatives against central differences of tight solves (and
-of the closed form); and a scan within 1 % of every model's boundary, at the default and tight
-tolerances, that finds no exhausted solve and agrees with scipy on every row."""
+of the closed form); and the time budget held on time, not on the solve's arc length. (The scan
+within 1 % of every model's boundary is `benchmarks/physical_range_sweep.py`'s.)"""
 
 import math
 
@@ -344,3 +344,35 @@ def test_captured_derivatives_against_central_differences():
                     want,
                 )
         assert float(jac["restitution_no_attraction"][i, i]) < 0, name
+
+
+# Rebounds that return to δ = 0 just within the default budget of 1000 T (m* = K = v0 = 1, so T = 1):
+# (Λ, n, scipy's e). scipy (`benchmarks/physical_range_sweep.py`'s `scipy_rebound`: LSODA, rtol
+# 1e-10, the rebound in (ξ, ln v)) separates each within 1010 T and not within 990 T.
+WITHIN_BUDGET = [
+    (29.363406301892077, 0.6043978897749651, 2.3135616992285767e-07),
+    (145848.40406941023, 1.2318749814139263, 6.49949210049685e-07),
+    (35367499.140431985, 1.4718974706700672, 9.024711477617235e-08),
+]
+
+
+def test_a_rebound_within_the_time_budget_separates():
+    """The budget holds on time: non-Newtonian dashpots just past their boundary that return at
+    999-999.8 T separate at the default budget of 1000 T, with scipy's e (to 1e-12) and the e and
+    contact time of a solve given 1500 T; with a budget of 990 T they are captured. (Before issue
+    32 the solve ended at arc length s = 1000, and s ≥ t: all three came back captured.)"""
+    unit = jc.Contact(1.0, 1.0, 1.0)
+    lam, n, e_scipy = (jnp.asarray(c) for c in zip(*WITHIN_BUDGET, strict=True))
+
+    @jax.jit
+    def solve(budget):
+        one = lambda x, g: jc.collide(jc.PowerLaw(1.5, 1.0, g, x, 1.0), unit, 1.0, max_scaled_time=budget)  # noqa: E731
+        return jax.vmap(one)(lam, n)
+
+    default, longer, shorter = solve(1000.0), solve(1500.0), solve(990.0)
+    assert np.all(np.asarray(default.outcome) == jc.Outcome.SEPARATED), np.asarray(default.outcome)
+    np.testing.assert_allclose(default.restitution, e_scipy, atol=1e-12, rtol=0)
+    np.testing.assert_allclose(default.restitution, longer.restitution, atol=1e-14, rtol=0)
+    np.testing.assert_allclose(default.contact_time, longer.contact_time, rtol=1e-12)
+    assert np.all((np.asarray(default.contact_time) > 990.0) & (np.asarray(default.contact_time) < 1000.0))
+    assert np.all(np.asarray(shorter.outcome) == jc.Outcome.CAPTURED), np.asarray(shorter.outcome)

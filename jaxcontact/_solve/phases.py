@@ -32,7 +32,8 @@ and in z where du/dz = P = p·|z|^(p-1) does, so the independent variable is s, 
 Near the ends s is w itself, near the turn z, elsewhere about t; the field is smooth everywhere,
 separation is an ordinary crossing of w = 0 (the integer powers extend smoothly past it, where the
 last step overshoots), and an over-damped overlap that creeps towards 0 slows down in t, not in
-s, and runs into the time budget (s ≥ t).
+s, and runs into the time budget, which is kept on t (by the capture bound of phase 3; s ≥ t only
+bounds the range of s).
 
 **Phases.** Four phases of one compiled `diffeqsolve` run in a `lax.fori_loop` (the phase index is
 not batched, so `lax.switch` evaluates only its own condition), each ended by a `diffrax.Event`
@@ -255,7 +256,11 @@ def _integrate(sens: _Sensitivities, bound, phase, s, y, S, go, options, dtype) 
     else:
         field, y0 = (lambda s, y, args: problem.field(s, y)), y
         wrap = lambda g: lambda t, y, args, **kw: g(t, y)  # noqa: E731
-    s_max = jnp.asarray(options.max_scaled_time, dtype)  # s ≥ t: a budget of at most that time
+    # The time budget is kept on t, by the capture bound of phase 3 (at t past it a collision is
+    # certainly captured); s ≥ t exceeds t by at most the path's length in (w, z), a few units, so
+    # the range of s only has to hold that. (Ending at s = budget, as before issue 32, ended a
+    # rebound that returns at 999 T of a 1000 T budget as captured.)
+    s_max = 2 * jnp.asarray(options.max_scaled_time, dtype) + 16
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(field),
         options.solver,
