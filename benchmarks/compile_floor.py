@@ -34,6 +34,7 @@ import subprocess
 import sys
 import time
 
+EXAMPLE = "data/example_LCS_on_SS_generated_from_table3.csv"
 ROWS = (
     "naive forward",
     "naive jacfwd",
@@ -139,18 +140,18 @@ def _through_the_cache(run):
     """The stages of every executable jaxcontact compiles while `run()` runs: {name: row}."""
     from jaxcontact._util import compiled as cache
 
-    rows = {}
+    rows, names = {}, []
     original = cache._compile
     original_compiled = cache.compiled
 
     def named(name, fn, args):
-        rows.setdefault("_names", []).append(name)
+        names.append(name)
         return original_compiled(name, fn, args)
 
     def timed(fn, leaves, structure, static):
         flat, out_structure = cache.flat_function(fn, structure, static)
         row, executable, text = stages(flat, *leaves)
-        rows[rows["_names"][-1]] = row
+        rows[names[-1]] = row
         targets = tuple(sorted(set(re.findall(r"custom_call @(\w+)", text))))
         return executable, out_structure[0], targets
 
@@ -162,16 +163,21 @@ def _through_the_cache(run):
         run()
     finally:
         cache._compile = original
-    rows.pop("_names", None)
     return rows
+
+
+def _example():
+    """The bundled example (12 points generated from Table 3) and its contact, LCS on SS."""
+    import jaxcontact as jc
+
+    m = jc.materials()
+    return jc.load_restitution(EXAMPLE), jc.Contact.sphere_wall(m["LCS"], m["SS"])
 
 
 def _fit(method):
     import jaxcontact as jc
 
-    data = jc.load_restitution("data/example_LCS_on_SS_generated_from_table3.csv")
-    m = jc.materials()
-    contact = jc.Contact.sphere_wall(m["LCS"], m["SS"])
+    data, contact = _example()
     start = jc.NonNewtonianDashpot(1.0e5, 1.5)
     rows = _through_the_cache(lambda: jc.calibrate(start, contact, data.v0, data.restitution, method=method))
     return rows["calibrate"]
@@ -180,9 +186,7 @@ def _fit(method):
 def _posterior():
     import jaxcontact as jc
 
-    data = jc.load_restitution("data/example_LCS_on_SS_generated_from_table3.csv")
-    m = jc.materials()
-    contact = jc.Contact.sphere_wall(m["LCS"], m["SS"])
+    data, contact = _example()
     start = jc.NonNewtonianDashpot(1.35e5, 1.72)
     rows = _through_the_cache(
         lambda: jc.posterior(
