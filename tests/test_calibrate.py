@@ -203,8 +203,8 @@ def test_robust_to_far_starts_outliers_and_unfittable_data(table3):
     ±0.5 in n recover it to 1e-5; outliers converge with the two outliers the largest residuals;
     e rising then falling (which no dashpot follows) converges to a monotone curve no closer than
     the best monotone one; at a single velocity the restitution is fitted and n flagged
-    unidentifiable; e = 0 and e = 1, reached only as the parameters run to the edge of their
-    space, run out of the step budget and say so. None has NaN parameters, and standard errors are
+    unidentifiable; e = 0 is fitted by capture, and said so; e = 1, reached only as the damping
+    vanishes, runs out of the step budget and says so. None has NaN parameters, and standard errors are
     finite or the fit is flagged unidentifiable."""
     contact, true, e = table3["SS"]
     mu, n = true.mu, true.n
@@ -257,15 +257,19 @@ def test_robust_to_far_starts_outliers_and_unfittable_data(table3):
     assert not bool(cal[8].identifiable)
     assert abs(float(cal[8].fitted_restitution[0]) - one_velocity.mean()) < 1e-3
     assert "not identifiable" in cal[8].summary()
-    # e = 0 is approached only as μ → ∞ and e = 1 only as the damping vanishes (μ → 0 or n → 0): the
-    # loss has no minimum at finite parameters, so the fits run out of their step budget (status 1,
-    # measured: rms 1e-5 with ln μ at 16.7 from 9.2, and rms 4.5e-4 with n at 0.016), say so, and
-    # have moved toward that edge.
-    for i, toward in ((9, 1.0), (10, -1.0)):
-        assert not bool(cal[i].converged) and int(cal[i].status) == 1, cal[i].reason
-        assert "budget" in cal[i].reason and "NOT converged" in cal[i].summary()
-        assert toward * (params[i, 0] - np.log(1e4)) > 2, params[i]
-    assert float(cal[9].rms) < 1e-4 and float(cal[10].rms) < 1e-3
+    # e = 0 is fitted exactly by a model that captures every sphere (beyond the separation
+    # boundary, at finite μ): the fit says that its collisions did not separate (status 3), with
+    # μ raised from the start. e = 1 is approached only as the damping vanishes (μ → 0 or n → 0):
+    # the loss has no minimum at finite parameters, so the fit runs out of its step budget
+    # (status 1; measured: rms 2e-9 with ln μ at -5.5 from 9.2), says so, and has moved toward
+    # that edge.
+    assert int(cal[9].status) == 3 and "did not separate" in cal[9].reason, cal[9].reason
+    assert np.all(np.asarray(cal[9].fitted_restitution) == 0) and float(cal[9].rms) == 0
+    assert params[9, 0] - np.log(1e4) > 2, params[9]
+    assert not bool(cal[10].converged) and int(cal[10].status) == 1, cal[10].reason
+    assert "budget" in cal[10].reason and "NOT converged" in cal[10].summary()
+    assert params[10, 0] - np.log(1e4) < -2, params[10]
+    assert float(cal[10].rms) < 1e-3
 
 
 def test_master_fit_from_two_points_and_against_calibrate(table3):

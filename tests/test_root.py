@@ -17,6 +17,9 @@ from jaxcontact import SafeNewton
         (lambda t, _: jnp.cos(t) - t, 0.0, 1.0, 1.0, 0.7390851332151607),
         # Newton from 10 would land far outside the bracket: bisection steps bring it back.
         (lambda t, _: jnp.arctan(t - 1.0), -10.0, 10.0, 10.0, 1.0),
+        # Started at the lower end of the bracket (diffrax starts at the upper one).
+        (lambda t, _: jnp.cos(t) - t, 0.0, 1.0, 0.0, 0.7390851332151607),
+        (lambda t, _: t**2 - 2.0, 0.0, 3.0, 0.0, np.sqrt(2.0)),
         # A PyTree of conditions, the ones that did not fire held at 0 (as diffrax passes them).
         (lambda t, _: (jnp.zeros(()), 0.5 - t), 0.0, 2.0, 2.0, 0.5),
     ],

@@ -30,7 +30,7 @@ def add_parser(subparsers) -> None:
         "--method",
         choices=["lm", "optax"],
         default="lm",
-        help="lm: Levenberg-Marquardt (default here: compiles about 3x faster); optax: L-BFGS",
+        help="lm: Levenberg-Marquardt (default here); optax: L-BFGS",
     )
     fit.add_argument("--mu0", type=float, help="starting mu, N m^-1 (m/s)^-n (default: from the data)")
     fit.add_argument("--n0", type=float, help="starting n (default: 1)")

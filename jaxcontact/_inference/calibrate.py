@@ -9,10 +9,10 @@ simulated terminal velocity v_end,i = -e_sim,i·v0_i is compared with the measur
 with s_i = v0_i·σ_i when restitution errors σ_i are given (so r_i = (e_sim,i - e_i)/σ_i and the loss
 is a χ²), and s_i = 1 m/s otherwise (the paper's unweighted misfit, in m²/s²).
 
-Every model is fitted internally as the [`PowerLaw`][jaxcontact.PowerLaw] family with traced
-exponents, so that one compilation serves every model with the same number of free parameters
-(Kuwabara-Kono, Tsuji, Lee-Herrmann and the linear spring-dashpot share one; the non-Newtonian
-dashpot has its own).
+Every model is fitted internally as the [`PowerLaw`][jaxcontact.PowerLaw] family, with the
+exponents its class fixes as constants (a named model's α and β, and γ where it is not fitted), so
+that the fit's solve is the one [`collide`][jaxcontact.collide] compiles for that class: one
+compilation serves every model of a class (a `PowerLaw`'s exponents are traced).
 """
 
 from collections.abc import Callable, Sequence
@@ -177,7 +177,7 @@ def _config(method, optimizer, steps, tol, gradients, progress, dtype, weighted,
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError(f"`tol` must be finite and > 0, got {tol!r}")
     if method == "optax" and optimizer is None:
-        optimizer = "lbfgs"  # optax.lbfgs(), made inside the fit (see `Config`)
+        optimizer = "lbfgs"  # `optimizers.LBFGS`, made inside the fit (see `Config`)
     dtype = jnp.result_type(float) if dtype is None else dtype
     options = {k: v for k, v in solver_options.items() if k != "adjoint"}
     return Config(
@@ -271,17 +271,23 @@ def calibrate(
     - `restitution`: the measured restitution at each, in [0, 1].
     - `sigma`: its standard errors (dimensionless), or `None`. Given, residuals are weighted by
         1/σ and the covariance is absolute; otherwise it is scaled by the residual variance.
-    - `method`: `"optax"` (default): an optax optimiser on the loss Σr². `"lm"`: optimistix's
-        Levenberg-Marquardt on the residuals r. `"master"`: Levenberg-Marquardt with the
+    - `method`: `"optax"` (default): an optax optimiser on the loss Σr², by default L-BFGS.
+        `"lm"`: Levenberg-Marquardt on the residuals r. Both evaluate the model once per
+        iteration (see `optimizer`), so that the compiled fit holds one solve with
+        sensitivities. `"master"`: Levenberg-Marquardt with the
         restitution read from the model's master table ([`load_tables`][jaxcontact.load_tables])
         instead of solved: the same loss, statistics and diagnosis in milliseconds a step, for the
         models and the range the tables serve (a point outside it ends the fit with its reason).
         At the optimum the restitution is recomputed by the ODE solve, and the largest difference
         is `Calibration.ode_difference`. No solver options apply.
-    - `optimizer`: an optax `GradientTransformation` for `method="optax"`; default `optax.lbfgs()`
-        (with its zoom line search: no learning rate to tune, and superlinear convergence on these
-        smooth, few-parameter problems). Pass the same instance again to reuse the compilation.
-    - `steps`: the iteration budget (default 200 for optax, 100 for lm and master).
+    - `optimizer`: an optax `GradientTransformation` for `method="optax"`; default: optax's
+        L-BFGS direction (`optax.scale_by_lbfgs`) with a bisection line search for the weak Wolfe
+        conditions, one trial step per iteration (no learning rate to tune, and superlinear
+        convergence on these smooth, few-parameter problems). Pass the same instance again to
+        reuse the compilation. An optimiser that calls the loss itself (as `optax.lbfgs()`'s zoom
+        line search does) compiles one more solve for each place it calls it.
+    - `steps`: the iteration budget, in model evaluations (default 200 for optax, 100 for lm
+        and master; a rejected trial step counts as one).
     - `tol`: the tolerance on the parameters (log μ, n, ...): the fit stops, converged, when the
         Gauss-Newton step at the current point is below `tol·(1 + max|θ|)`, or below 1e-3 of each
         parameter's standard error.

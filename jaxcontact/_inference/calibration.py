@@ -71,7 +71,8 @@ class Calibration(eqx.Module):
     - `converged`: whether the optimiser met its tolerance within the budget, with everything
         finite and every simulated collision separating. `status` is the code behind it and `reason`
         says it in words.
-    - `num_steps`: the optimiser's iterations; `loss_history`: the loss at each (NaN after the end).
+    - `num_steps`: the optimiser's iterations (model evaluations); `loss_history`: the loss of the
+        accepted point after each (NaN after the end).
     - `method`: `"optax"`, `"lm"` or `"master"`.
     - `ode_difference`: for `method="master"`, the largest |e_ODE - e_master| over the data at the
         fitted parameters: the fitted model's restitution recomputed by the ODE solve at the

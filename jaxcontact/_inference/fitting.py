@@ -1,6 +1,7 @@
 """The fitting loops behind `calibrate`: the model as a PowerLaw family with traced exponents, the
-padded data, the per-point Jacobian through the solve, Levenberg-Marquardt (optimistix) and optax
-loops that stop on the Gauss-Newton step, and the batch over datasets."""
+padded data, the per-point Jacobian through the solve, the loops of the optimisers (`optimizers.py`,
+one model evaluation per iteration; a user's optax optimiser) that stop on the Gauss-Newton step,
+and the batch over datasets."""
 
 from collections.abc import Callable
 import math
@@ -12,7 +13,6 @@ import jax.numpy as jnp
 from jax.sharding import NamedSharding, PartitionSpec
 import jax.tree_util as jtu
 from jaxtyping import Array
-import optimistix as optx
 
 from .._master.evaluate import restitution_on_table
 from .._master.tables import MasterTable
@@ -21,6 +21,7 @@ from .._physics.models import AbstractForceModel, PowerLaw
 from .._solve.options import SolverOptions
 from .._solve.single import collide_one
 from .._util.arrays import pad
+from .optimizers import LBFGS, LevenbergMarquardt, Point
 
 # What `status` means, by code; `Calibration.reason` says it.
 STATUS = (
@@ -36,14 +37,22 @@ STATUS = (
 )
 
 
+# The least γ a fit tries: the rate variable's power p (`rate_power`) covers γ ≥ 0.016.
+GAMMA_MIN = 0.016
+
+
 class Family(eqx.Module):
     """A model as the PowerLaw family: F = -K δ^α - exp(θ₀ + offset)·δ^β·sign(v)|v|^γ, with γ = θ₁
-    when the model has two free parameters. One compilation serves every model with the same
-    number of free parameters."""
+    when the model has two free parameters.
 
-    alpha: Array
-    beta: Array
-    gamma: Array
+    The exponents that the model's class fixes (`fixed`: Python floats, as every named model's α
+    and β, and γ where it is not fitted; None for a `PowerLaw`'s, which are fields of the model)
+    are constants of the trace, so that the solve takes their fast paths (integer powers of its
+    smooth-ends variable) and its graph is the one `collide` compiles for that class. So one
+    compilation serves every model of one class; `exponents` holds all three as arrays."""
+
+    fixed: tuple = eqx.field(static=True)
+    exponents: Array
     stiffness: Array
     offset: Array
     gamma_max: Array  # the largest valid γ = θ₁ (5 for the non-Newtonian dashpot's n)
@@ -53,21 +62,32 @@ class Family(eqx.Module):
         """(θ, family) for one model and contact: θ = (log μ, n), (log C, γ) or (log C,), as the
         model's class says (`free_parameters`)."""
         names = free_parameters(model)
-        alpha, beta, gamma = model.exponents()
+        exponents = model.exponents()
         offset = math.log(type(model).damping_unit)
         log_damping = jnp.log(model.damping_coefficient(contact)) - offset
+        gamma = exponents[2]
         theta = jnp.stack([log_damping, jnp.asarray(gamma, dtype)]) if len(names) == 2 else log_damping[None]
+        fixed = tuple(float(x) if isinstance(x, (int, float)) else None for x in exponents)
         as_array = lambda x: jnp.asarray(x, dtype)  # noqa: E731
-        values = (alpha, beta, gamma, model.stiffness(contact), offset, type(model).gamma_max)
-        return theta.astype(dtype), Family(*map(as_array, values))
+        values = (model.stiffness(contact), offset, type(model).gamma_max)
+        stacked = jnp.stack([as_array(x) for x in exponents])
+        return theta.astype(dtype), Family(fixed, stacked, *map(as_array, values))
 
     def valid(self, theta):
         """Whether θ is inside the model's domain (γ in (0, gamma_max] when γ is free)."""
         return (theta[1] > 0) & (theta[1] <= self.gamma_max) if theta.shape[0] == 2 else jnp.array(True)
 
+    def project(self, theta):
+        """θ with γ = θ₁ (when free) clipped into [`GAMMA_MIN`, gamma_max]: the fits' trial
+        points stay in the model's domain."""
+        if theta.shape[0] == 1:
+            return theta
+        return theta.at[1].set(jnp.clip(theta[1], GAMMA_MIN, self.gamma_max))
+
     def model(self, theta):
-        gamma = theta[1] if theta.shape[0] == 2 else self.gamma
-        return PowerLaw(self.alpha, self.beta, gamma, jnp.exp(theta[0] + self.offset), self.stiffness)
+        alpha, beta, gamma = (x if x is not None else self.exponents[i] for i, x in enumerate(self.fixed))
+        gamma = theta[1] if theta.shape[0] == 2 else gamma
+        return PowerLaw(alpha, beta, gamma, jnp.exp(theta[0] + self.offset), self.stiffness)
 
 
 def free_parameters(model: AbstractForceModel) -> tuple[str, ...]:
@@ -102,18 +122,6 @@ class Fit(eqx.Module):
     identifiable: Array
 
 
-def _residuals_and_jacobian(state):
-    """The residuals and Jacobian at the last accepted point, from optimistix's Levenberg-Marquardt
-    state. The one place that reads optimistix's private solver state (`f_info`): pyproject.toml
-    bounds optimistix to the versions where it has this layout."""
-    return state.f_info.residual, state.f_info.jac.as_matrix()
-
-
-def _model_output(state):
-    """The model's (restitution, separated) at the last accepted point, from the solver's state."""
-    return state.aux
-
-
 class Data(eqx.Module):
     """One dataset, padded: velocities (m/s), restitution, weights 1/s_i (0 where padded)."""
 
@@ -135,8 +143,9 @@ class Config(eqx.Module):
     """How to fit: the optimiser (`method`, `optimizer`, `steps`, `tol`), how to differentiate
     (`gradients`), the solver options, the progress callback, and, for `method="master"`, the
     master table the restitution is read from (`table`, its arrays traced, not compiled in).
-    `optimizer` is an optax `GradientTransformation`, or `"lbfgs"` for optax's L-BFGS made inside
-    the trace (a name, so that the compiled fit is the same in every process)."""
+    `optimizer` is an optax `GradientTransformation`, or `"lbfgs"` for [`LBFGS`][] (optax's L-BFGS
+    direction with a line search that takes one model evaluation per iteration; a name, so that
+    the compiled fit is the same in every process)."""
 
     method: str = eqx.field(static=True)
     gradients: str = eqx.field(static=True)
@@ -261,85 +270,92 @@ def has_converged(r, jacobian, theta, data, config):
     return (jnp.max(jnp.abs(step)) <= tolerance) | negligible
 
 
+def _evaluate(theta, family, contact, data, config) -> Point:
+    """The model at θ: the residuals and their Jacobian (one solve with forward sensitivities per
+    velocity), the fitted restitution and separation flags."""
+    e, jacobian, separated = _simulate_with_jacobian(theta, family, contact, data.v0, config)
+    return Point(theta, data.residuals(e), data.residual_jacobian(jacobian), e, separated)
+
+
+def _fit_stepwise(rule, theta0, family, contact, data, config):
+    """The fit with an optimiser of `optimizers.py`: each iteration evaluates the model once, at
+    the trial point the optimiser chose, and stops when the Gauss-Newton step at the accepted
+    point is below tolerance (`has_converged`), so that the returned θ comes with its own
+    residuals and Jacobian."""
+
+    def cond(carry):
+        return ~carry[4]
+
+    def body(carry):
+        trial, best, state, k, _, _, history = carry
+        point = _evaluate(trial, family, contact, data, config)
+        state, best, trial = rule.step(state, best, point, family.project)
+        converged = has_converged(best.residuals, best.jacobian, best.theta, data, config)
+        # Nothing accepted yet (the starting point not usable): there is nothing to go on from.
+        bad = ~jnp.isfinite(best.loss)
+        history = history.at[k].set(best.loss)
+        _report(config, k, best.loss)
+        stop = converged | bad | (k + 1 >= config.steps)
+        return trial, best, state, k + 1, stop, converged & ~bad, history
+
+    n, p = data.v0.shape[0], theta0.shape[0]
+    dtype = theta0.dtype
+    nowhere = Point(
+        theta0,
+        jnp.full((n,), jnp.inf, dtype),
+        jnp.zeros((n, p), dtype),
+        jnp.full((n,), jnp.nan, dtype),
+        jnp.zeros((n,), bool),
+    )
+    history = jnp.full((config.buffer,), jnp.nan, dtype)
+    carry = (theta0, nowhere, rule.init(theta0), jnp.array(0), jnp.array(False), jnp.array(False), history)
+    _, best, _, k, _, converged, history = jax.lax.while_loop(cond, body, carry)
+    return best.theta, k, converged, history, best.residuals, best.jacobian, best.fitted, best.separated
+
+
 def _fit_optax(theta0, family, contact, data, config):
-    # Each iteration evaluates the residuals and their Jacobian once, at the current θ: the
-    # optimiser gets the loss and its gradient 2·Jᵀr, and the loop stops when the Gauss-Newton step
-    # there is below tolerance, so that the returned θ comes with its own residuals and Jacobian.
-    # A line search the optimiser runs calls `objective` (and may differentiate it) on its own.
+    # A user's optax optimiser: each iteration evaluates the residuals and their Jacobian once, at
+    # the current θ: the optimiser gets the loss and its gradient 2·Jᵀr, and the loop stops when
+    # the Gauss-Newton step there is below tolerance, so that the returned θ comes with its own
+    # residuals and Jacobian. A line search the optimiser runs calls `objective` (and may
+    # differentiate it) on its own, each call site one more solve in the compiled fit.
     residuals = _residual_fn(family, contact, data, config)
     objective = lambda theta: jnp.sum(residuals(theta)[0] ** 2)  # noqa: E731
-    optimizer = _lbfgs() if config.optimizer == "lbfgs" else config.optimizer
+    optimizer = config.optimizer
 
     def cond(carry):
         return ~carry[3]
 
     def body(carry):
         theta, state, k, _, converged, history, _ = carry
-        e, jacobian, separated = _simulate_with_jacobian(theta, family, contact, data.v0, config)
-        r, jacobian = data.residuals(e), data.residual_jacobian(jacobian)
-        value = jnp.sum(r**2)
-        grad = 2.0 * jacobian.T @ r
-        converged = has_converged(r, jacobian, theta, data, config)
+        point = _evaluate(theta, family, contact, data, config)
+        value, grad = point.loss, point.gradient
+        converged = has_converged(point.residuals, point.jacobian, theta, data, config)
         bad = ~jnp.isfinite(value) | ~jnp.all(jnp.isfinite(grad))
         history = history.at[k].set(value)
         _report(config, k, value)
         stop = converged | bad | (k + 1 >= config.steps)
         updates, state = optimizer.update(grad, state, theta, value=value, grad=grad, value_fn=objective)
         new = jnp.where(stop, theta, theta + updates)
-        return new, state, k + 1, stop, converged & ~bad, history, (r, jacobian, e, separated)
+        return new, state, k + 1, stop, converged & ~bad, history, point
 
     history = jnp.full((config.buffer,), jnp.nan, theta0.dtype)
     n, p = data.v0.shape[0], theta0.shape[0]
     zeros = jnp.zeros((n,), theta0.dtype)
-    last = (zeros, jnp.zeros((n, p), theta0.dtype), zeros, jnp.zeros((n,), bool))
+    last = Point(theta0, zeros, jnp.zeros((n, p), theta0.dtype), zeros, jnp.zeros((n,), bool))
     carry = (theta0, optimizer.init(theta0), jnp.array(0), jnp.array(False), jnp.array(False), history, last)
-    theta, _, k, _, converged, history, (r, jacobian, e, separated) = jax.lax.while_loop(cond, body, carry)
-    return theta, k, converged, history, r, jacobian, e, separated
-
-
-def _fit_lm(theta0, family, contact, data, config):
-    fn = eqx.filter_closure_convert(_residual_fn(family, contact, data, config), theta0, None)
-    solver = optx.LevenbergMarquardt(rtol=config.tol, atol=config.tol)
-    options, tags = {}, frozenset()
-    f_struct, aux_struct = fn.out_struct
-    state0 = solver.init(fn, theta0, None, options, f_struct, aux_struct, tags)
-    dynamic0, static = eqx.partition(state0, eqx.is_array)
-
-    def cond(carry):
-        return ~carry[3]
-
-    def body(carry):
-        theta, dynamic, k, _, history, _, _ = carry
-        state = eqx.combine(static, dynamic)
-        theta, state, _ = solver.step(fn, theta, None, options, state, tags)
-        _, result = solver.terminate(fn, theta, None, options, state, tags)
-        # The state holds the residuals and Jacobian at the last accepted point, `theta`. Stop on
-        # the Gauss-Newton step there (as the optax path does), not on optimistix's Cauchy test,
-        # which also fires when a heavily damped step is merely short.
-        r, jacobian = _residuals_and_jacobian(state)
-        loss = jnp.sum(r**2)
-        converged = has_converged(r, jacobian, theta, data, config)
-        history = history.at[k].set(loss)
-        _report(config, k, loss)
-        failed = (result != optx.RESULTS.successful) | ~jnp.all(jnp.isfinite(theta))
-        stop = converged | failed | (k + 1 >= config.steps)
-        dynamic = eqx.filter(state, eqx.is_array)
-        return theta, dynamic, k + 1, stop, history, converged & ~failed, (r, jacobian)
-
-    history = jnp.full((config.buffer,), jnp.nan, theta0.dtype)
-    n, p = data.v0.shape[0], theta0.shape[0]
-    last = (jnp.zeros((n,), theta0.dtype), jnp.zeros((n, p), theta0.dtype))
-    carry = (theta0, dynamic0, jnp.array(0), jnp.array(False), history, jnp.array(False), last)
-    theta, dynamic, k, _, history, converged, (r, jacobian) = jax.lax.while_loop(cond, body, carry)
-    # The solver's state also holds the model's output at the accepted `theta`.
-    e, separated = _model_output(eqx.combine(static, dynamic))
-    return theta, k, converged, history, r, jacobian, e, separated > 0.5
+    theta, _, k, _, converged, history, point = jax.lax.while_loop(cond, body, carry)
+    return theta, k, converged, history, point.residuals, point.jacobian, point.fitted, point.separated
 
 
 def fit_one(theta0, family, contact, data, config):
-    fit = _fit_optax if config.method == "optax" else _fit_lm
-    # The loops stop on `_converged` evaluated at the θ they return, with that θ's own r and J.
-    theta, k, converged, history, r, J, fitted, separated = fit(theta0, family, contact, data, config)
+    # The loops stop on `has_converged` evaluated at the θ they return, with that θ's own r and J.
+    if config.method == "optax" and config.optimizer != "lbfgs":
+        out = _fit_optax(theta0, family, contact, data, config)
+    else:
+        rule = LBFGS() if config.method == "optax" else LevenbergMarquardt()
+        out = _fit_stepwise(rule, theta0, family, contact, data, config)
+    theta, k, converged, history, r, J, fitted, separated = out
     diverged = ~jnp.all(jnp.isfinite(theta))
     # Outside the model's domain (reachable by a long trial step) no model can be returned.
     invalid = ~diverged & ~family.valid(theta)
@@ -362,16 +378,6 @@ def fit_one(theta0, family, contact, data, config):
         history=history,
         identifiable=identifiable,
     )
-
-
-def _lbfgs():
-    # L-BFGS with optax's zoom (strong Wolfe) line search: no learning rate to tune, superlinear
-    # convergence on these smooth few-parameter problems, and the curvature condition keeps the
-    # quasi-Newton pairs positive where the loss is not convex (an Armijo backtracking search
-    # stalled there). optax is imported here, on first use: `import jaxcontact` does not load it.
-    import optax
-
-    return optax.lbfgs()
 
 
 def fit_all(theta0, family, contact, data, config, mesh=None):

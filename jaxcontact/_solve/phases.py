@@ -275,6 +275,9 @@ def _integrate(sens: _Sensitivities, bound, phase, s, y, S, go, options, dtype) 
         ),
         max_steps=options.max_steps,
         throw=False,
+        # (Never differentiated by diffrax, the custom JVP below does: its plain loops, not the
+        # checkpointed ones that reverse mode would need.)
+        adjoint=diffrax.ForwardMode(),
     )
     s_end = sol.ts[-1]
     state = jax.tree.map(lambda a: a[-1], sol.ys)

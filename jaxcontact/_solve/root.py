@@ -46,7 +46,10 @@ class SafeNewton(optx.AbstractRootFinder):
     step, and the steps halve at least every other step: from a bracket of width h it stops
     within about 2·log2(h/atol) steps. This may only be used with functions of a scalar,
     and requires the options `lower` and `upper`, between which the function changes sign
-    (diffrax's events supply them).
+    (diffrax's events supply them), and a start `y0` at one of them (diffrax starts at the step's
+    end, `upper`): which end is negative is read from the value there, so that the function is
+    evaluated once per iteration and nowhere else (each place is one more trace of the event
+    conditions and of the dense output in the compiled solve).
 
     A function returning a PyTree of scalars is treated as the sum of its leaves: diffrax's event
     root find returns one value per condition, with those that did not fire held at 0.
@@ -62,12 +65,11 @@ class SafeNewton(optx.AbstractRootFinder):
             raise ValueError("SafeNewton finds roots of functions of a scalar only")
         lower = jnp.asarray(options["lower"], jnp.result_type(y))
         upper = jnp.asarray(options["upper"], jnp.result_type(y))
-        lower_value, _ = _total(fn, lower, args)
-        upper_value, _ = _total(fn, upper, args)
+        # Which end is negative is read from the first iterate's value, in `step`.
         return _SafeNewtonState(
             lower=lower,
             upper=upper,
-            flip=lower_value > upper_value,
+            flip=jnp.array(False),
             step=jnp.array(jnp.inf, lower.dtype),
             previous=jnp.array(jnp.inf, lower.dtype),
             value=jnp.array(jnp.inf, lower.dtype),
@@ -76,8 +78,12 @@ class SafeNewton(optx.AbstractRootFinder):
     def step(self, fn, y, args, options, state, tags) -> tuple[Scalar, _SafeNewtonState, Any]:
         del options, tags
         (value, aux), (slope, _) = jax.jvp(lambda t: _total(fn, t, args), (y,), (jnp.ones_like(y),))
+        # The first iterate is an end of the bracket, and the other end has the opposite sign:
+        # flip (the lower end's value is the larger) is known from its value.
+        first = state.step == jnp.inf
+        flip = jnp.where(first, jnp.where(y == state.lower, value > 0, value < 0), state.flip)
         # Keep the half of the bracket in which the sign changes.
-        move_lower = state.flip ^ (value < 0)
+        move_lower = flip ^ (value < 0)
         lower = jnp.where(move_lower, y, state.lower)
         upper = jnp.where(move_lower, state.upper, y)
         safe_slope = jnp.where(slope == 0, 1.0, slope)
@@ -86,7 +92,7 @@ class SafeNewton(optx.AbstractRootFinder):
         # Newton's step only where it shrinks fast enough: at most half the step before last.
         fast = jnp.abs(newton - y) <= 0.5 * state.previous
         new_y = jnp.where(value == 0, y, jnp.where(inside & fast, newton, lower + 0.5 * (upper - lower)))
-        new_state = _SafeNewtonState(lower, upper, state.flip, jnp.abs(new_y - y), state.step, value)
+        new_state = _SafeNewtonState(lower, upper, flip, jnp.abs(new_y - y), state.step, value)
         return new_y, new_state, aux
 
     def terminate(self, fn, y, args, options, state, tags) -> tuple[Bool[Array, ""], optx.RESULTS]:
