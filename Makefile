@@ -19,10 +19,9 @@ $(STAMP_TEST): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $@ $(STAMP_RUN)
 
-# The warm-up compiles the common calls once into jaxcontact's cache (minutes the first time, seconds
-# after), so that later processes answer at once.
+# What the demo compiles goes into jaxcontact's cache (a second run compiles nothing); `jaxcontact
+# warmup` compiles the other common calls (minutes, once), and is not needed here.
 demo: $(STAMP_RUN)
-	$(BIN)/jaxcontact warmup
 	$(BIN)/jaxcontact demo --out out
 	$(BIN)/jaxcontact reproduce --out out
 

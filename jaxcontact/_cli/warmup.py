@@ -62,9 +62,7 @@ def _cases():
     ]
     for method in ("lm", "optax"):
         for cls in (NonNewtonianDashpot, KuwabaraKono):
-            label = f"calibrate {method}, {cls.__name__}" + (
-                "" if cls is NonNewtonianDashpot else " (and Tsuji, ...)"
-            )
+            label = f"calibrate {method}, {cls.__name__}"
             cases.append(
                 (label, lambda m=starts[cls], k=method: calibrate(m, contact, v0, e, method=k).params)
             )
