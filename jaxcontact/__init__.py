@@ -77,7 +77,7 @@ from ._solve.outcome import Outcome as Outcome
 from ._solve.phases import solve_scaled as solve_scaled
 from ._solve.problem import Scaled as Scaled, ScaledCollision as ScaledCollision
 from ._solve.results import Collision as Collision, Trajectory as Trajectory
-from ._solve.root import SafeNewton as SafeNewton
+from ._solve.root import SafeNewton as SafeNewton, SafeSecant as SafeSecant
 from ._util.compiled import cache_info as cache_info, CacheInfo as CacheInfo, clear_cache as clear_cache
 from ._util.lookup import Lookup as Lookup
 from ._util.restitution_data import (

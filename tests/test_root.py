@@ -1,4 +1,4 @@
-"""The event root finder `SafeNewton`, against closed-form roots."""
+"""The event root finders `SafeSecant` and `SafeNewton`, against closed-form roots."""
 
 import jax
 import jax.numpy as jnp
@@ -6,7 +6,9 @@ import numpy as np
 import optimistix as optx
 import pytest
 
-from jaxcontact import SafeNewton
+from jaxcontact import SafeNewton, SafeSecant
+
+FINDERS = [SafeNewton, SafeSecant]
 
 
 @pytest.mark.parametrize(
@@ -24,10 +26,11 @@ from jaxcontact import SafeNewton
         (lambda t, _: (jnp.zeros(()), 0.5 - t), 0.0, 2.0, 2.0, 0.5),
     ],
 )
-def test_roots(fn, lower, upper, start, root):
+@pytest.mark.parametrize("finder", FINDERS)
+def test_roots(finder, fn, lower, upper, start, root):
     sol = optx.root_find(
         fn,
-        SafeNewton(rtol=1e-14, atol=1e-14),
+        finder(rtol=1e-14, atol=1e-14),
         jnp.asarray(start),
         options=dict(lower=jnp.asarray(lower), upper=jnp.asarray(upper)),
         throw=False,
@@ -37,11 +40,12 @@ def test_roots(fn, lower, upper, start, root):
     assert lower <= float(sol.value) <= upper
 
 
-def test_non_scalar_input_raises():
+@pytest.mark.parametrize("finder", FINDERS)
+def test_non_scalar_input_raises(finder):
     with pytest.raises(ValueError, match="functions of a scalar"):
         optx.root_find(
             lambda t, _: t - 1.0,
-            SafeNewton(rtol=1e-12, atol=1e-12),
+            finder(rtol=1e-12, atol=1e-12),
             jnp.zeros(2),
             options=dict(lower=0.0, upper=2.0),
         )
@@ -66,3 +70,19 @@ def test_newton_cycling_between_the_bracket_ends_converges():
     )
     assert sol.result == optx.RESULTS.successful
     assert abs(float(sol.value) - root) < 1e-14
+
+
+@pytest.mark.parametrize("finder, most", [(SafeNewton, 8), (SafeSecant, 12)])
+def test_converges_faster_than_bisection(finder, most):
+    """On a smooth function the Newton or secant steps are taken: from a bracket of width 1 to
+    1e-14 bisection alone needs 47 steps; Newton (quadratic) and the secant method (order 1.6,
+    after a first bisection) need far fewer."""
+    sol = optx.root_find(
+        lambda t, _: jnp.cos(t) - t,
+        finder(rtol=1e-14, atol=1e-14),
+        jnp.asarray(1.0),
+        options=dict(lower=jnp.asarray(0.0), upper=jnp.asarray(1.0)),
+        throw=False,
+    )
+    assert abs(float(sol.value) - 0.7390851332151607) < 1e-14
+    assert int(sol.stats["num_steps"]) <= most, int(sol.stats["num_steps"])

@@ -37,7 +37,7 @@ bounds the range of s).
 
 **Phases.** Four phases of one compiled `diffeqsolve` run in a `lax.fori_loop` (the phase index is
 not batched, so `lax.switch` evaluates only its own condition), each ended by a `diffrax.Event`
-located by `SafeNewton`: 0. to the first peak of the repulsive force, or to maximum overlap if that
+located by `SafeSecant`: 0. to the first peak of the repulsive force, or to maximum overlap if that
 comes first; 1. on to maximum overlap, z = 0; 2. on to the force turning attractive, or to
 separation; 3. through the attractive phase to separation. No phase integrates across the turn.
 
@@ -73,7 +73,7 @@ from .capture import CaptureBound
 from .options import SolverOptions
 from .outcome import Outcome
 from .problem import Scaled, ScaledCollision
-from .root import SafeNewton
+from .root import SafeSecant
 
 PARAMETERS = ("lam", "alpha", "beta", "gamma")
 
@@ -271,7 +271,7 @@ def _integrate(sens: _Sensitivities, bound, phase, s, y, S, go, options, dtype) 
         saveat=diffrax.SaveAt(t1=True),
         stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, norm=_norm(problem.p, k)),
         event=diffrax.Event(
-            tuple(wrap(g) for g in conditions), SafeNewton(root_tol, root_tol), direction=False
+            tuple(wrap(g) for g in conditions), SafeSecant(root_tol, root_tol), direction=False
         ),
         max_steps=options.max_steps,
         throw=False,
@@ -307,9 +307,12 @@ def _run(problem: Scaled, options, dtype, names: tuple):
 
     def phase_solve(phase, carry):
         s, y, S, go, points, jacs, fired, steps, at_max, attracted, exhausted = carry
-        # A phase on the way out that starts certainly captured does not run (its condition, held
-        # at its start, could not cross).
-        go = go & ~_certain_capture(bound, phase, y)
+        # A phase on the way out that starts certainly captured does not run. Where the capture
+        # condition is a boolean (the solve in the default float dtype, `_captured`), diffrax
+        # sees it true at the start and takes no step; the float one of other dtypes could not
+        # cross there, so it is tested here (one more trace of the bound: not in float64).
+        if dtype != jnp.result_type(float):
+            go = go & ~_certain_capture(bound, phase, y)
         # The force turns attractive at once where the rebound speed at which it would vanish is
         # below the solve's resolution (the slack): phase 2 then ends where it starts.
         slack = _slack(options, dtype)
