@@ -10,6 +10,7 @@ import sys
 import textwrap
 
 import jax
+from jax.experimental.compilation_cache import compilation_cache
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -30,19 +31,27 @@ def _scaled(x, factor):
 @pytest.fixture
 def directory(tmp_path, monkeypatch):
     """A fresh, empty cache directory, nothing of this process's kept in memory, and JAX's own
-    persistent compilation cache (which the test run turns on, see conftest.py) off."""
+    persistent compilation cache (which the test run turns on, see conftest.py) off.
+
+    (JAX reads its cache's directory once, when it first compiles: setting it to None afterwards
+    leaves the cache in use, until `reset_cache`. Without it, an executable that another test's
+    process had put into JAX's cache came back from it here, and jaxcontact's cache wrote it
+    incomplete: a new process refused to load it.)"""
     monkeypatch.setenv("JAXCONTACT_CACHE_DIR", str(tmp_path))
     monkeypatch.delenv("JAX_COMPILATION_CACHE_DIR", raising=False)
     monkeypatch.setattr(cache, "_MEMORY", {})
     monkeypatch.setattr(cache, "_COUNTS", dict.fromkeys(cache._COUNTS, 0))
     jax_cache = jax.config.jax_compilation_cache_dir
     jax.config.update("jax_compilation_cache_dir", None)
+    compilation_cache.reset_cache()
     yield tmp_path
     jax.config.update("jax_compilation_cache_dir", jax_cache)
+    compilation_cache.reset_cache()
 
 
 def test_nothing_is_written_while_jax_persistent_cache_is_on(directory, tmp_path_factory):
     jax.config.update("jax_compilation_cache_dir", str(tmp_path_factory.mktemp("jax-cache")))
+    compilation_cache.reset_cache()
     x = np.linspace(0.0, 1.0, 5)
     np.testing.assert_allclose(_call(x), 3.0 * np.sin(x), rtol=1e-15)
     assert _counts() == (0, 1, 0, 0) and jc.cache_info().entries == 0
@@ -122,6 +131,7 @@ _WRITER = """
 import sys
 import jax
 import jax
+from jax.experimental.compilation_cache import compilation_cache
 import jax.numpy as jnp
 from jaxcontact._util import compiled as cache
 x = jnp.linspace(0.0, 1.0, 64)
