@@ -376,3 +376,22 @@ def test_a_rebound_within_the_time_budget_separates():
     np.testing.assert_allclose(default.contact_time, longer.contact_time, rtol=1e-12)
     assert np.all((np.asarray(default.contact_time) > 990.0) & (np.asarray(default.contact_time) < 1000.0))
     assert np.all(np.asarray(shorter.outcome) == jc.Outcome.CAPTURED), np.asarray(shorter.outcome)
+
+
+def test_a_rebound_that_turns_attractive_at_once():
+    """Strongly shear-thinning dashpots far past their boundary (n 0.06-0.18, Λ 80-5.5e6; the rows
+    of the physical-range sweep where scipy gives up): the force turns attractive as the rebound
+    starts, so the no-attraction restitution is at most the creep speed at maximum overlap,
+    (ξ_max^(α-β)/Λ)^(1/γ) (below 1e-24 v0 here), and the solve's is that to within atol: 0,
+    positive zero, as is e; the collision is captured."""
+    unit = jc.Contact(1.0, 1.0, 1.0)  # D = T = 1 at v0 = 1 m/s: Λ is the damping
+    lam = jnp.array([5.9e3, 4.56e3, 5.5e6, 81.9])
+    n = jnp.array([0.077, 0.183, 0.058, 0.079])
+    out = jax.jit(jax.vmap(lambda x, g: jc.collide(jc.PowerLaw(1.5, 1.0, g, x, 1.0), unit, 1.0)))(lam, n)
+    assert np.all(np.asarray(out.outcome) == jc.Outcome.CAPTURED), np.asarray(out.outcome)
+    creep = (np.asarray(out.max_overlap) ** 0.5 / np.asarray(lam)) ** (1 / np.asarray(n))
+    assert np.all(creep < 1e-24), creep
+    e_rep, e = np.asarray(out.restitution_no_attraction), np.asarray(out.restitution)
+    assert np.all((e_rep >= 0) & (e_rep <= creep + 1e-10)), e_rep
+    assert not np.any(np.signbit(e_rep)) and not np.any(np.signbit(e)), (e_rep, e)
+    assert np.all(e == 0)

@@ -433,7 +433,8 @@ def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
     turned = released & ends.attracted
     resolved_turn = ~turned | (_turn_uncertainty(problem, y2, atol) <= 1e-6 * y2[0])
     # The rebound speed where the repulsive phase ended.
-    e_rep = -jnp.clip(problem.rate(y2[2])[0], -1.0, 0.0)
+    # (0 - x, not -x: a rebound that turns attractive at once is 0, not -0.)
+    e_rep = 0.0 - jnp.clip(problem.rate(y2[2])[0], -1.0, 0.0)
     forces = jnp.stack([problem.force(y[1], y[2]) for y in (jnp.array([0.0, 0.0, 1.0]), y0, y1)])
     # The largest, chosen by its index, so that its derivative is the chosen one's. (`jnp.max`'s
     # derivative finds the chosen entry by equality with the maximum; XLA computes the two in
