@@ -1,7 +1,7 @@
-"""The fitting loops behind `calibrate`: the model as a PowerLaw family with traced exponents, the
-padded data, the per-point Jacobian through the solve, the loops of the optimisers (`optimizers.py`,
-one model evaluation per iteration; a user's optax optimiser) that stop on the Gauss-Newton step,
-and the batch over datasets."""
+"""The fitting loops behind `calibrate`: the model as a PowerLaw family (the exponents its class
+fixes kept as constants), the padded data, the per-point Jacobian through the solve, the loops of
+the optimisers (`optimizers.py`, one model evaluation per iteration; a user's optax optimiser) that
+stop on the Gauss-Newton step, and the batch over datasets."""
 
 from collections.abc import Callable
 import math
