@@ -2,6 +2,8 @@
 path's recovery of Table 3, and the loss gradient against central differences of tight solves in
 forward and reverse mode."""
 
+import pathlib
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -46,3 +48,25 @@ def test_loss_gradient_matches_central_differences(table3, gradients):
         ]
     )
     np.testing.assert_allclose(grad, fd, rtol=1e-5, atol=1e-7 * np.abs(fd).max())
+
+
+def test_a_users_optax_optimiser(materials):
+    """`optimizer=` a user's optax transformation (Adam, which calls no loss itself): every
+    evaluated point is taken, the loss falls to the optimum's, and the fit stops, converged,
+    at the optimum Levenberg-Marquardt finds, to 1% of the standard errors."""
+    import optax
+
+    root = pathlib.Path(__file__).resolve().parent.parent
+    data = jc.load_restitution(root / "data" / "example_LCS_on_SS_generated_from_table3.csv")
+    contact = jc.Contact.sphere_wall(materials["LCS"], materials["SS"])
+    start = jc.NonNewtonianDashpot(1.2e5, 1.6)
+    lm = jc.calibrate(start, contact, data.v0, data.restitution, method="lm")
+    cal = jc.calibrate(
+        start, contact, data.v0, data.restitution, method="optax", optimizer=optax.adam(0.02), steps=300
+    )
+    assert bool(cal.converged) and bool(lm.converged), (cal.reason, lm.reason)
+    history = np.asarray(cal.loss_history)[: int(cal.num_steps)]
+    assert np.all(np.isfinite(history)) and history[-1] < history[0]
+    assert float(cal.loss) == pytest.approx(float(lm.loss), rel=1e-5)
+    errors = np.asarray(lm.standard_errors)
+    assert np.all(np.abs(np.asarray(cal.params) - np.asarray(lm.params)) <= 1e-2 * errors)

@@ -21,7 +21,7 @@ from .._physics.models import AbstractForceModel, PowerLaw
 from .._solve.options import SolverOptions
 from .._solve.single import collide_one
 from .._util.arrays import pad
-from .optimizers import LBFGS, LevenbergMarquardt, Point
+from .optimizers import LBFGS, LevenbergMarquardt, OptaxSteps, Point
 
 # What `status` means, by code; `Calibration.reason` says it.
 STATUS = (
@@ -278,8 +278,8 @@ def _evaluate(theta, family, contact, data, config) -> Point:
 
 
 def _fit_stepwise(rule, theta0, family, contact, data, config):
-    """The fit with an optimiser of `optimizers.py`: each iteration evaluates the model once, at
-    the trial point the optimiser chose, and stops when the Gauss-Newton step at the accepted
+    """The fit with an optimiser of `optimizers.py` (`rule`): each iteration evaluates the model
+    once, at the trial point the optimiser chose, and stops when the Gauss-Newton step at the accepted
     point is below tolerance (`has_converged`), so that the returned θ comes with its own
     residuals and Jacobian."""
 
@@ -291,8 +291,9 @@ def _fit_stepwise(rule, theta0, family, contact, data, config):
         point = _evaluate(trial, family, contact, data, config)
         state, best, trial = rule.step(state, best, point, family.project)
         converged = has_converged(best.residuals, best.jacobian, best.theta, data, config)
-        # Nothing accepted yet (the starting point not usable): there is nothing to go on from.
-        bad = ~jnp.isfinite(best.loss)
+        # Nothing accepted yet (the starting point not usable), or a user's optimiser at a point
+        # whose loss or gradient is not finite: there is nothing to go on from.
+        bad = ~jnp.isfinite(best.loss) | ~jnp.all(jnp.isfinite(best.gradient))
         history = history.at[k].set(best.loss)
         _report(config, k, best.loss)
         stop = converged | bad | (k + 1 >= config.steps)
@@ -313,48 +314,16 @@ def _fit_stepwise(rule, theta0, family, contact, data, config):
     return best.theta, k, converged, history, best.residuals, best.jacobian, best.fitted, best.separated
 
 
-def _fit_optax(theta0, family, contact, data, config):
-    # A user's optax optimiser: each iteration evaluates the residuals and their Jacobian once, at
-    # the current θ: the optimiser gets the loss and its gradient 2·Jᵀr, and the loop stops when
-    # the Gauss-Newton step there is below tolerance, so that the returned θ comes with its own
-    # residuals and Jacobian. A line search the optimiser runs calls `objective` (and may
-    # differentiate it) on its own, each call site one more solve in the compiled fit.
-    residuals = _residual_fn(family, contact, data, config)
-    objective = lambda theta: jnp.sum(residuals(theta)[0] ** 2)  # noqa: E731
-    optimizer = config.optimizer
-
-    def cond(carry):
-        return ~carry[3]
-
-    def body(carry):
-        theta, state, k, _, converged, history, _ = carry
-        point = _evaluate(theta, family, contact, data, config)
-        value, grad = point.loss, point.gradient
-        converged = has_converged(point.residuals, point.jacobian, theta, data, config)
-        bad = ~jnp.isfinite(value) | ~jnp.all(jnp.isfinite(grad))
-        history = history.at[k].set(value)
-        _report(config, k, value)
-        stop = converged | bad | (k + 1 >= config.steps)
-        updates, state = optimizer.update(grad, state, theta, value=value, grad=grad, value_fn=objective)
-        new = jnp.where(stop, theta, theta + updates)
-        return new, state, k + 1, stop, converged & ~bad, history, point
-
-    history = jnp.full((config.buffer,), jnp.nan, theta0.dtype)
-    n, p = data.v0.shape[0], theta0.shape[0]
-    zeros = jnp.zeros((n,), theta0.dtype)
-    last = Point(theta0, zeros, jnp.zeros((n, p), theta0.dtype), zeros, jnp.zeros((n,), bool))
-    carry = (theta0, optimizer.init(theta0), jnp.array(0), jnp.array(False), jnp.array(False), history, last)
-    theta, _, k, _, converged, history, point = jax.lax.while_loop(cond, body, carry)
-    return theta, k, converged, history, point.residuals, point.jacobian, point.fitted, point.separated
-
-
 def fit_one(theta0, family, contact, data, config):
     # The loops stop on `has_converged` evaluated at the θ they return, with that θ's own r and J.
-    if config.method == "optax" and config.optimizer != "lbfgs":
-        out = _fit_optax(theta0, family, contact, data, config)
+    if config.method != "optax":
+        rule = LevenbergMarquardt()
+    elif config.optimizer == "lbfgs":
+        rule = LBFGS()
     else:
-        rule = LBFGS() if config.method == "optax" else LevenbergMarquardt()
-        out = _fit_stepwise(rule, theta0, family, contact, data, config)
+        residuals = _residual_fn(family, contact, data, config)
+        rule = OptaxSteps(config.optimizer, lambda theta: jnp.sum(residuals(theta)[0] ** 2))
+    out = _fit_stepwise(rule, theta0, family, contact, data, config)
     theta, k, converged, history, r, J, fitted, separated = out
     diverged = ~jnp.all(jnp.isfinite(theta))
     # Outside the model's domain (reachable by a long trial step) no model can be returned.

@@ -8,11 +8,15 @@ L-BFGS with its zoom line search, which evaluates the model at three call sites)
 compiles it once for each (issue 33: 2-4 times the compile of one Jacobian).
 
 - [`LevenbergMarquardt`][]: Marquardt's scaled damping, with Nielsen's rule for changing it.
+- `OptaxSteps`: a user's optax optimiser, every evaluated point taken.
 - [`LBFGS`][]: optax's L-BFGS direction (`optax.scale_by_lbfgs`) along which a bisection line search
   looks for a step that satisfies the weak Wolfe conditions (Lewis & Overton 2013), each trial
   step one iteration. The curvature condition keeps every pair of the L-BFGS memory positive
   where the loss is not convex.
 """
+
+from collections.abc import Callable
+from typing import Any
 
 import equinox as eqx
 import jax
@@ -205,3 +209,26 @@ class LBFGS(eqx.Module):
             upper=jnp.where(new, jnp.inf * one, upper),
         )
         return state, best, project(best.theta + state.step * state.direction)
+
+
+class OptaxSteps(eqx.Module):
+    """A user's optax `GradientTransformation` on Σr²: every evaluated point is taken, and the next
+    is θ plus the optimiser's update from the loss and its gradient 2·Jᵀr there. An optimiser that
+    calls the loss itself (a line search: optax's `lbfgs`) gets `objective`, and each place it calls
+    it is one more solve in the compiled fit. Trial points are not projected (the optimiser's
+    own)."""
+
+    optimizer: Any
+    objective: Callable
+
+    def init(self, theta):
+        return self.optimizer.init(theta)
+
+    def step(self, state, best: Point, trial: Point, project) -> tuple[Any, Point, Array]:
+        """(state, the evaluated point, the next θ) after evaluating `trial`."""
+        del best, project
+        value, grad = trial.loss, trial.gradient
+        updates, state = self.optimizer.update(
+            grad, state, trial.theta, value=value, grad=grad, value_fn=self.objective
+        )
+        return state, trial, trial.theta + updates
