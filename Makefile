@@ -36,7 +36,7 @@ SLOW_FIRST := tests/test_master.py tests/test_derivatives.py tests/test_calibrat
 TESTS := $(SLOW_FIRST) $(filter-out $(SLOW_FIRST),$(sort $(wildcard tests/test_*.py)))
 
 test: $(STAMP_TEST) lint docs
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder $(TESTS)
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder --durations=15 $(TESTS)
 
 # The tests (not lint or docs) with XLA's CPU code limited to an instruction set, as on another CPU:
 # `make test-isa ISA=AVX2`. This jaxlib accepts SSE4_2, AVX, AVX2 and AVX512 (default SSE4_2, below
@@ -48,7 +48,7 @@ ISA ?= SSE4_2
 test-isa: $(STAMP_TEST)
 	XLA_FLAGS="$(strip --xla_cpu_max_isa=$(ISA) $(XLA_FLAGS))" \
 	JAX_COMPILATION_CACHE_DIR="$(CURDIR)/.pytest_cache/jax-compilation-isa-$(ISA)" \
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder $(TESTS)
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder --durations=15 $(TESTS)
 
 # The inner loop (under 3 minutes on 2 cores): the unit tests, without the notebooks, the full
 # reproduction, the slow calibration batches and the tests that start subprocesses.
