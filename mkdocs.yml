@@ -109,6 +109,7 @@ nav:
   - The models: models.md
   - The solve and its accuracy: solve.md
   - Derivatives: derivatives.md
+  - Oblique impacts and friction: oblique.md
   - Calibration: calibration.md
   - Posterior calibration: posterior.md
   - The master path: master.md

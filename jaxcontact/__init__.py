@@ -17,7 +17,7 @@ own: `import jaxcontact.lammps`) → `_apps` (figures, reproduction, report) →
 import importlib
 from typing import TYPE_CHECKING
 
-from ._collide import collide as collide, trajectory as trajectory
+from ._collide import collide as collide, collide_oblique as collide_oblique, trajectory as trajectory
 from ._inference.calibrate import (
     calibrate as calibrate,
     calibrate_batch as calibrate_batch,
@@ -48,6 +48,7 @@ from ._master.tables import (
     TableSpec as TableSpec,
 )
 from ._physics.contact import Contact as Contact
+from ._physics.friction import Friction as Friction, mindlin_stiffness as mindlin_stiffness
 from ._physics.materials import (
     assumed_materials as assumed_materials,
     Material as Material,
@@ -76,7 +77,11 @@ from ._solve.options import SolverOptions as SolverOptions
 from ._solve.outcome import Outcome as Outcome
 from ._solve.phases import solve_scaled as solve_scaled
 from ._solve.problem import Scaled as Scaled, ScaledCollision as ScaledCollision
-from ._solve.results import Collision as Collision, Trajectory as Trajectory
+from ._solve.results import (
+    Collision as Collision,
+    ObliqueCollision as ObliqueCollision,
+    Trajectory as Trajectory,
+)
 from ._solve.root import SafeNewton as SafeNewton, SafeSecant as SafeSecant
 from ._util.compiled import cache_info as cache_info, CacheInfo as CacheInfo, clear_cache as clear_cache
 from ._util.lookup import Lookup as Lookup

@@ -11,14 +11,16 @@ import numpy as np
 
 from ._master.evaluate import collide_master
 from ._physics.contact import Contact
+from ._physics.friction import Friction
 from ._physics.models import AbstractForceModel
 from ._solve.batching import check_batching, chunked, layout, split
 from ._solve.options import SolverOptions
-from ._solve.results import Collision, Trajectory
-from ._solve.single import collide_one, trajectory_one
+from ._solve.problem import rate_power
+from ._solve.results import Collision, ObliqueCollision, Trajectory
+from ._solve.single import collide_oblique_one, collide_one, trajectory_one
 from ._util.arrays import as_array, cast, pad
 from ._util.compiled import compiled
-from ._util.validation import check_positive, is_concrete
+from ._util.validation import check_finite, check_positive, is_concrete
 
 
 def prepare(model, contact, v0, solver_options: dict | None):
@@ -179,3 +181,83 @@ def trajectory(
 @eqx.filter_jit
 def _trajectory_flat(model, contact, v0, options, n):
     return jax.vmap(trajectory_one, in_axes=(None, None, 0, None, None))(model, contact, v0, options, n)
+
+
+def _check_friction(model, friction) -> None:
+    if not isinstance(friction, Friction):
+        raise TypeError(f"`friction` must be a jaxcontact.Friction, got {type(friction).__name__}")
+    if friction.stiffness is None:
+        raise ValueError(
+            "`friction.stiffness` is needed here (Pa for the Mindlin variants: 8·G*, "
+            "`jaxcontact.mindlin_stiffness(sphere, wall)` gives it from the two materials; N/m for "
+            "'linear_history')"
+        )
+    if friction.rolling_mu is not None:
+        raise ValueError("rolling resistance is not in collide_oblique yet: leave `rolling_mu` None")
+    gamma = model.exponents()[2]
+    damped = not is_concrete(friction.damping) or np.any(np.asarray(friction.damping) != 0)
+    if damped and (not isinstance(gamma, (int, float)) or rate_power(gamma) != 1.0):
+        raise ValueError(
+            "a tangential dashpot (`friction.damping` > 0) needs a dashpot exponent γ that is an odd "
+            f"whole number or ≥ 2 (the named models' γ = 1), got γ = {gamma}: sign(vs)|vs|^γ is not "
+            "smooth where the slip velocity changes sign in stick"
+        )
+
+
+@eqx.filter_jit
+def _collide_oblique_flat(model, friction, contact, v0, vt0, spin, options):
+    one = lambda v, t, w: collide_oblique_one(model, friction, contact, v, t, w, options)  # noqa: E731
+    return jax.vmap(one)(v0, vt0, spin)
+
+
+def collide_oblique(
+    model: AbstractForceModel,
+    friction: Friction,
+    contact: Contact,
+    v0: ArrayLike,
+    vt0: ArrayLike,
+    spin: ArrayLike = 0.0,
+    **solver_options,
+) -> ObliqueCollision:
+    """Simulate the planar oblique impact of a solid sphere on a wall, with friction.
+
+    The normal force is `model`'s, solved as by [`collide`][] (the tangential force does not act
+    on it); the tangential force is `friction`'s spring, dashpot and Coulomb limit on the contact
+    point's slip, in the same solve, with each change between stick and slip an event that ends a
+    segment (docs/oblique.md). Differentiable in every parameter and input, in either mode
+    (`jax.grad`, `jax.jacfwd`), by exact forward sensitivities, and batched with `jax.vmap` over
+    the broadcast inputs. The spin is about the axis normal to the impact plane; a spin out of
+    the plane is outside this model.
+
+    **Arguments:**
+
+    - `model`: the normal force model (its parameters in SI units).
+    - `friction`: the [`Friction`][] (μ; the tangential stiffness in Pa for the Mindlin variants,
+        N/m for `"linear_history"`, required here; the damping ratio). Rolling resistance is not
+        supported yet.
+    - `contact`: the [`Contact`][] of the sphere and the wall ([`Contact.sphere_wall`][]): m* the
+        sphere's mass (kg), R* its radius (m), the lever arm of the friction force.
+    - `v0`: the normal approach speed, m/s, > 0.
+    - `vt0`: the centre's tangential velocity at first touch, m/s (the incidence angle from the
+        normal is atan(vt0/v0)).
+    - `spin`: the angular velocity at first touch, rad/s (default 0), signed so that the contact
+        point slips at vs0 = vt0 + R*·spin.
+    - `**solver_options`: fields of [`SolverOptions`][] (`rtol`, `atol`, `max_steps`, ...).
+
+    **Returns:**
+
+    An [`ObliqueCollision`][] with the inputs' broadcast shape (SI units: m/s, rad/s, rad, N s, s).
+    A solve that cannot keep its tolerance, or takes more than 28 changes between stick and slip,
+    is `Outcome.EXHAUSTED`, with NaN in every float field.
+    """
+    _check_friction(model, friction)
+    model, contact, v0, options = prepare(model, contact, v0, solver_options)
+    check_finite("vt0", vt0)
+    check_finite("spin", spin)
+    friction = cast(friction, v0.dtype)
+    v0, vt0, spin = jnp.broadcast_arrays(v0, jnp.asarray(vt0, v0.dtype), jnp.asarray(spin, v0.dtype))
+    shape = v0.shape
+    out = _collide_oblique_flat(
+        model, friction, contact, v0.reshape(-1), vt0.reshape(-1), spin.reshape(-1), options
+    )
+    return jtu.tree_map(lambda x: x.reshape(shape), out)

@@ -78,7 +78,7 @@ from .root import SafeSecant
 PARAMETERS = ("lam", "alpha", "beta", "gamma")
 
 
-class _Ends(eqx.Module):
+class PhaseEnds(eqx.Module):
     """The states (t, w, z) that make a collision's outcome, and what happened.
 
     `points` holds, in order, the end of each phase: the first force peak (or maximum overlap, if
@@ -95,7 +95,7 @@ class _Ends(eqx.Module):
     steps: Int[Array, ""]
 
 
-def _conditions(problem, phase, slack):
+def phase_conditions(problem, phase, slack):
     """The two event conditions of `phase` (a condition that does not apply is held at 1):
     0: the force peak, maximum overlap; 1: -, maximum overlap; 2: the force turning attractive,
     separation; 3: -, separation."""
@@ -118,13 +118,13 @@ def _conditions(problem, phase, slack):
     return one, two
 
 
-def _slack(options, dtype):
+def attraction_slack(options, dtype):
     """The slack of the attraction condition (`Scaled.attraction_margin`): atol, in v0."""
     _, atol, _ = options.tolerances(dtype)
     return jnp.asarray(atol, dtype)
 
 
-def _capture_bound(problem: Scaled, options, dtype) -> CaptureBound:
+def capture_bound(problem: Scaled, options, dtype) -> CaptureBound:
     """The test of a certain capture on the way out, with the time budget `max_scaled_time` and
     the floor of resolved rebound speeds, 100·atol."""
     _, atol, _ = options.tolerances(dtype)
@@ -133,12 +133,12 @@ def _capture_bound(problem: Scaled, options, dtype) -> CaptureBound:
 
 def _certain_capture(bound: CaptureBound, phase, y):
     """Whether the collision is certainly captured at the state y, in phase 3 (through the
-    attraction; phase 2 always ends where the force turns attractive, see `_outcome`). Never
+    attraction; phase 2 always ends where the force turns attractive, see `normal_outcome`). Never
     differentiated."""
     return jax.lax.cond(phase >= 3, lambda: bound(y[0], y[1], y[2]), lambda: jnp.array(False))
 
 
-def _captured(bound: CaptureBound, phase, dtype):
+def capture_condition(bound: CaptureBound, phase, dtype):
     """`_certain_capture` as the phases' third event condition, checked at every step (an over-damped
     rebound creeps back through the attractive phase 3): a boolean where the solve's dtype is the
     default float dtype, else -1 (captured) or 1. (diffrax pairs a boolean condition with a value
@@ -169,13 +169,13 @@ _first_order_only_p.def_abstract_eval(lambda x: x)
 mlir.register_lowering(_first_order_only_p, lambda ctx, x: [x])
 
 
-def _first_order_only(x):
+def first_order_only(x):
     """`x`, raising a clear error if it is differentiated (inside the derivative rule, that is a
     second derivative of the solve)."""
     return _first_order_only_p.bind(x)
 
 
-batching.primitive_batchers[_first_order_only_p] = lambda args, dims: (_first_order_only(*args), dims[0])
+batching.primitive_batchers[_first_order_only_p] = lambda args, dims: (first_order_only(*args), dims[0])
 ad.primitive_jvps[_first_order_only_p] = _no_second_derivative
 
 
@@ -249,7 +249,9 @@ def _integrate(sens: _Sensitivities, bound, phase, s, y, S, go, options, dtype) 
     has parameters."""
     problem, k = sens.problem, len(sens.names)
     rtol, atol, root_tol = options.tolerances(dtype)
-    conditions = _conditions(problem, phase, _slack(options, dtype)) + (_captured(bound, phase, dtype),)
+    conditions = phase_conditions(problem, phase, attraction_slack(options, dtype)) + (
+        capture_condition(bound, phase, dtype),
+    )
     if k:
         field, y0 = sens.vector_field, (y, S)
         wrap = lambda g: lambda t, y, args, **kw: g(t, y[0])  # noqa: E731
@@ -299,23 +301,23 @@ def _integrate(sens: _Sensitivities, bound, phase, s, y, S, go, options, dtype) 
 
 def _run(problem: Scaled, options, dtype, names: tuple):
     """The four phases. With `names` (parameters of `problem`), the sensitivities with respect to
-    them too. Returns (`_Ends`, the Jacobian of its points, (4, 3, k))."""
+    them too. Returns (`PhaseEnds`, the Jacobian of its points, (4, 3, k))."""
     k = len(names)
     p = jnp.stack([jnp.asarray(getattr(problem, n), dtype) for n in names]) if k else jnp.zeros(0, dtype)
     sens = _Sensitivities(problem, names, p)
-    bound = _capture_bound(problem, options, dtype)
+    bound = capture_bound(problem, options, dtype)
 
     def phase_solve(phase, carry):
         s, y, S, go, points, jacs, fired, steps, at_max, attracted, exhausted = carry
         # A phase on the way out that starts certainly captured does not run. Where the capture
-        # condition is a boolean (the solve in the default float dtype, `_captured`), diffrax
+        # condition is a boolean (the solve in the default float dtype, `capture_condition`), diffrax
         # sees it true at the start and takes no step; the float one of other dtypes could not
         # cross there, so it is tested here (one more trace of the bound: not in float64).
         if dtype != jnp.result_type(float):
             go = go & ~_certain_capture(bound, phase, y)
         # The force turns attractive at once where the rebound speed at which it would vanish is
         # below the solve's resolution (the slack): phase 2 then ends where it starts.
-        slack = _slack(options, dtype)
+        slack = attraction_slack(options, dtype)
         turns_at_once = go & (phase == 2) & (problem.attraction_margin(y[1], y[2], slack) <= 0)
         # Phase 3 separates where it starts where the turn was located at or past separation (a
         # nearly elastic rebound turns attractive within the root finder's tolerance of δ = 0:
@@ -338,7 +340,7 @@ def _run(problem: Scaled, options, dtype, names: tuple):
             # (where the overlap does not move with the event's time; the peak's force does not
             # either, being a peak).
             which = jnp.where(both, jnp.array([False, True]), mask) & hit & ~at_once
-            conditions = lambda problem: _conditions(problem, phase, slack)  # noqa: E731
+            conditions = lambda problem: phase_conditions(problem, phase, slack)  # noqa: E731
             jac = sens.at_event(conditions, which, end.s, end.y, end.S)
             # (A phase that does not run records the state it was handed, and its derivative.)
             jacs = jacs.at[phase].set(jnp.where(go, jac, jacs[jnp.maximum(phase - 1, 0)]))
@@ -381,7 +383,7 @@ def _run(problem: Scaled, options, dtype, names: tuple):
     )
     out = jax.lax.fori_loop(0, 4, phase_solve, init)
     _, _, _, _, points, jacs, fired, steps, at_max, attracted, exhausted = out
-    ends = _Ends(points, fired, at_max, attracted, exhausted, steps)
+    ends = PhaseEnds(points, fired, at_max, attracted, exhausted, steps)
     return ends, jacs
 
 
@@ -398,7 +400,7 @@ def _turn_uncertainty(problem: Scaled, y, slack):
     return jnp.abs(shift * slack / jnp.where(rate == 0, 1e-300, rate)) * dt_ds
 
 
-def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
+def normal_outcome(problem: Scaled, ends: PhaseEnds, points, atol) -> ScaledCollision:
     """The dimensionless outcome from the phase ends of a collision (differentiable in `points`
     and in the problem's parameters). Every float field is NaN where a phase was exhausted.
 
@@ -467,7 +469,7 @@ def _outcome(problem: Scaled, ends: _Ends, points, atol) -> ScaledCollision:
 def _solve(problem, options, dtype):
     ends, _ = _run(problem, options, dtype, ())
     _, atol, _ = options.tolerances(dtype)
-    return _outcome(problem, ends, ends.points, atol)
+    return normal_outcome(problem, ends, ends.points, atol)
 
 
 @_solve.def_jvp
@@ -478,14 +480,14 @@ def _solve_jvp(primals, tangents, dtype):
     _, atol, _ = options.tolerances(dtype)
     if not names:
         ends, _ = _run(problem, options, dtype, ())
-        return _outcome(problem, ends, ends.points, atol), None
+        return normal_outcome(problem, ends, ends.points, atol), None
     # The solve is not differentiated again (its inputs are cut from any outer derivative), and an
-    # outer derivative reaches `_first_order_only` through the tangent instead, and raises.
+    # outer derivative reaches `first_order_only` through the tangent instead, and raises.
     cut = jax.tree.map(lambda x: jax.lax.stop_gradient(x) if eqx.is_array(x) else x, problem)
     ends, jacs = _run(cut, options, dtype, names)
     p_dot = jnp.stack([jnp.asarray(getattr(t_problem, n), dtype) for n in names])
     p = jnp.stack([jnp.asarray(getattr(problem, n), dtype) for n in names])
-    p_dot = p_dot * _first_order_only(jnp.ones_like(p) + 0.0 * p)
+    p_dot = p_dot * first_order_only(jnp.ones_like(p) + 0.0 * p)
 
     # The tangents come from the outcome of the ends taken as not exhausted: the `where` that
     # masks an exhausted solve's values would, transposed in reverse mode, drop the NaN factor
@@ -494,10 +496,10 @@ def _solve_jvp(primals, tangents, dtype):
 
     def outcome(points, p):
         rebuilt = dataclasses.replace(problem, **{n: p[i] for i, n in enumerate(names)})
-        return _outcome(rebuilt, unmasked, points, atol)
+        return normal_outcome(rebuilt, unmasked, points, atol)
 
     _, t_out = jax.jvp(outcome, (ends.points, p), (jacs @ p_dot, p_dot))
-    out = _outcome(problem, ends, ends.points, atol)
+    out = normal_outcome(problem, ends, ends.points, atol)
     # No derivative where a solve failed, or where the sensitivities overflowed.
     # (A factor, not a `where`, so that reverse mode, which transposes this linear map, gives NaN
     # too.)

@@ -11,20 +11,21 @@ from jaxtyping import Array, ArrayLike, Bool, Float, Int
 from .._util.powers import power, signed_power
 
 
-def ends_power(alpha, beta) -> int:
+def ends_power(alpha, beta, radius: bool = False) -> int:
     """The q of the overlap variable w = ξ^(1/q): the smallest of 1, 2, 4 for which q·α and q·β
     are whole numbers (so every power of ξ is a polynomial in w), and 4 for exponents that are
-    arrays or that no such q makes whole."""
+    arrays or that no such q makes whole. With `radius`, q·1/2 is whole too (the contact radius
+    √ξ of a Mindlin spring is then a polynomial in w)."""
     if isinstance(alpha, (int, float)) and isinstance(beta, (int, float)):
-        for q in (1, 2, 4):
+        for q in (2, 4) if radius else (1, 2, 4):
             if float(q * alpha).is_integer() and float(q * beta).is_integer():
                 return q
     return 4
 
 
-def _polynomial(w, exponent):
-    """ξ^(m/q) = w^m: an integer power when m = q·(exponent) is a whole number known now (smooth
-    across w = 0, where the last step may overshoot separation), else max(w, 0)^m."""
+def overlap_power(w, exponent):
+    """ξ^(m/q) = w^m, for m = `exponent`: an integer power when m is a whole number known now
+    (smooth across w = 0, where the last step may overshoot separation), else max(w, 0)^m."""
     if isinstance(exponent, (int, float)) and float(exponent).is_integer():
         return w ** int(exponent)
     return power(jnp.maximum(w, 0.0), exponent)
@@ -70,16 +71,19 @@ class Scaled(eqx.Module):
     gamma: ArrayLike
     lam: Array
     p: ArrayLike
+    radius: bool = eqx.field(static=True)
 
-    def __init__(self, alpha, beta, gamma, lam, p=None):
-        """**Arguments:** the exponents `alpha`, `beta`, `gamma` and the group `lam` (Λ), and the
-        rate variable's power `p` (default: `rate_power(gamma)`, worked out once here)."""
+    def __init__(self, alpha, beta, gamma, lam, p=None, radius=False):
+        """**Arguments:** the exponents `alpha`, `beta`, `gamma` and the group `lam` (Λ), the
+        rate variable's power `p` (default: `rate_power(gamma)`, worked out once here), and
+        `radius`: whether the contact radius √ξ must be smooth in w too (`ends_power`)."""
         self.alpha, self.beta, self.gamma, self.lam = alpha, beta, gamma, lam
         self.p = rate_power(gamma) if p is None else p
+        self.radius = radius
 
     @property
     def q(self) -> int:
-        return ends_power(self.alpha, self.beta)
+        return ends_power(self.alpha, self.beta, self.radius)
 
     def _rate_terms(self, z):
         """(u, du/dz, sign(u)|u|^γ) at the rate variable z: u = sign(z)·|z|^p, and the damping's
@@ -105,7 +109,7 @@ class Scaled(eqx.Module):
 
     def _force(self, w, damping):
         q = self.q
-        return _polynomial(w, q * self.alpha) + self.lam * _polynomial(w, q * self.beta) * damping
+        return overlap_power(w, q * self.alpha) + self.lam * overlap_power(w, q * self.beta) * damping
 
     def force(self, w, z):
         """The dimensionless force f = -ξ'' (positive = repulsive) at w = ξ^(1/q) and z."""
@@ -120,30 +124,34 @@ class Scaled(eqx.Module):
         """ξ = w^q."""
         return w**self.q
 
-    def _direction(self, w, z):
+    def direction(self, w, z):
         """(dt, dw, dz) along the motion, unnormalised: the rates in t times a·du/dz, with
         a = dξ/dw = q·w^(q-1)."""
         a = self.q * w ** (self.q - 1)
         u, slope, damping = self._rate_terms(z)
         return a * slope, u * slope, -a * self._force(w, damping)
 
+    def arc_inverse(self, dt, dw, dz):
+        """1/ρ, the inverse norm of the unnormalised `direction` in the arc length's space: (t, w)
+        where z is u (p = 1), (t, w, z) otherwise."""
+        p = self.p
+        if isinstance(p, float) and p == 1.0:
+            return jax.lax.rsqrt(dt**2 + dw**2)
+        return jax.lax.rsqrt(dt**2 + dw**2 + jnp.where(p == 1, 0.0, dz**2))
+
     def field(self, s, y):
         """d(t, w, z)/ds, with s the arc length in the plane (t, w) where z is u (p = 1), and in
         (t, w, z) otherwise, where du/dz vanishes at the turn. Smooth where the motion is (w at
         touch and separation, z at maximum compression), and s ≥ t."""
         _, w, z = y
-        dt, dw, dz = self._direction(w, z)
-        p = self.p
-        if isinstance(p, float) and p == 1.0:
-            inverse = jax.lax.rsqrt(dt**2 + dw**2)
-        else:
-            inverse = jax.lax.rsqrt(dt**2 + dw**2 + jnp.where(p == 1, 0.0, dz**2))
+        dt, dw, dz = self.direction(w, z)
+        inverse = self.arc_inverse(dt, dw, dz)
         return jnp.stack([dt * inverse, dw * inverse, dz * inverse])
 
     def force_rate(self, w, z):
         """ρ·df/ds (ρ the norm of the unnormalised direction): the sign of df/dt where w > 0, and
         finite at first touch and at maximum compression. Zero at a peak of the repulsive force."""
-        _, dw, dz = self._direction(w, z)
+        _, dw, dz = self.direction(w, z)
         _, rate = jax.jvp(self.force, (w, z), (dw, dz))
         return rate
 

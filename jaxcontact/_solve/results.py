@@ -105,3 +105,46 @@ def assemble(scale: Scale, s: ScaledCollision, inside=True) -> Collision:
         outcome=outcome,
         num_steps=s.num_steps,
     )
+
+
+class ObliqueCollision(eqx.Module):
+    """The outcome of one planar oblique impact of a sphere on a wall per input, from
+    [`collide_oblique`][jaxcontact.collide_oblique]. Every field has the inputs' broadcast shape.
+
+    Angles are from the normal, in rad; the tangential direction is that of the centre's
+    incident tangential velocity `vt0` (positive), the spin ω about the axis normal to the impact
+    plane, signed so that the contact point's slip velocity is vs = vt + R·ω.
+
+    **Fields:**
+
+    - `normal`: the normal [`Collision`][jaxcontact.Collision] (the tangential force does not act
+        on it).
+    - `tangential_restitution`: vt_end/vt0 at the centre (1 without friction; NaN where vt0 = 0).
+    - `tangential_restitution_contact`: vs_end/vs0 at the contact point (NaN where vs0 = 0).
+    - `tangential_velocity`: the centre's tangential velocity after the impact, m/s.
+    - `slip_velocity`: the contact point's slip velocity vs after the impact, m/s.
+    - `spin`: ω after the impact, rad/s.
+    - `rebound_angle`: atan2(vt_end, e·v0) at the centre, rad.
+    - `rebound_angle_contact`: atan2(vs_end, e·v0) at the contact point, rad.
+    - `impulse_tangential`: the tangential impulse on the sphere, N s (negative: against vt0).
+    - `stick_time`, `slip_time`: how long the contact stuck and slipped, s (together the contact
+        time).
+    - `transitions`: the number of changes between stick and slip.
+    - `outcome`: the normal collision's [`Outcome`][jaxcontact.Outcome] (int32). Where it did not
+        separate every tangential float field is NaN: a captured sphere stays on the wall, with no
+        rebound to measure.
+    """
+
+    normal: Collision
+    tangential_restitution: Float[Array, "*batch"]
+    tangential_restitution_contact: Float[Array, "*batch"]
+    tangential_velocity: Float[Array, "*batch"]
+    slip_velocity: Float[Array, "*batch"]
+    spin: Float[Array, "*batch"]
+    rebound_angle: Float[Array, "*batch"]
+    rebound_angle_contact: Float[Array, "*batch"]
+    impulse_tangential: Float[Array, "*batch"]
+    stick_time: Float[Array, "*batch"]
+    slip_time: Float[Array, "*batch"]
+    transitions: Int[Array, "*batch"]
+    outcome: Int[Array, "*batch"]

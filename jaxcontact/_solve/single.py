@@ -6,12 +6,19 @@ import jax
 import jax.numpy as jnp
 
 from .._physics.contact import Contact
+from .._physics.friction import Friction
 from .._physics.models import AbstractForceModel
 from .._scaling import scale
+from .oblique import solve_oblique
 from .options import SolverOptions
 from .phases import solve_scaled
 from .problem import Scaled
-from .results import assemble, Collision, Trajectory
+from .results import assemble, Collision, ObliqueCollision, Trajectory
+from .tangential import ScaledOblique
+
+# m*/m_t = 1 + m*·R²/I for a solid sphere on a wall (I = 2/5·m·R²): the contact point's slip
+# changes 7/2 times as fast as the centre's tangential velocity.
+SOLID_SPHERE_INERTIA = 2.0 / 5.0
 
 
 def problem_of(model: AbstractForceModel, contact: Contact, v0):
@@ -60,4 +67,53 @@ def trajectory_one(
         overlap=nan(s.length * ys[:, 0]),
         velocity=nan(v0 * ys[:, 1]),
         force=nan(-s.force * jax.vmap(problem.force_at_overlap)(ys[:, 0], ys[:, 1])),
+    )
+
+
+def oblique_problem_of(model: AbstractForceModel, friction: Friction, contact: Contact, v0, vt0, spin):
+    """(the dimensionless [`ScaledOblique`][jaxcontact.ScaledOblique] problem, its `Scale`) of a
+    sphere on a wall at the normal speed `v0`, tangential speed `vt0` (m/s) and spin (rad/s)."""
+    s = scale(model, contact, v0)
+    normal = Scaled(s.alpha, s.beta, s.gamma, s.lam, radius=friction.mindlin)
+    v = jnp.where(s.valid, v0, 1.0)
+    # κ: the spring's force in m*·v0²/D per unit of the scaled history (docs/oblique.md).
+    energy = contact.mass * v**2
+    if friction.mindlin:
+        kappa = friction.stiffness * jnp.sqrt(contact.radius) * s.length**2.5 / energy
+    else:
+        kappa = friction.stiffness * s.length**2 / energy
+    slip = (vt0 + contact.radius * spin) / v
+    chi = 1.0 + 1.0 / SOLID_SPHERE_INERTIA
+    problem = ScaledOblique(normal, friction.mu, kappa, friction.damping, slip, chi, friction.tangential)
+    return problem, s
+
+
+def collide_oblique_one(
+    model: AbstractForceModel, friction: Friction, contact: Contact, v0, vt0, spin, options: SolverOptions
+) -> ObliqueCollision:
+    """The [`ObliqueCollision`][jaxcontact.ObliqueCollision] of one sphere-wall impact (scalars in
+    m/s and rad/s), with `options` traced."""
+    problem, s = oblique_problem_of(model, friction, contact, v0, vt0, spin)
+    out = solve_oblique(problem, options, v0.dtype)
+    normal = assemble(s, out.normal)
+    nan = lambda x: jnp.where(s.valid, x, jnp.nan)  # noqa: E731
+    vt_end = vt0 + v0 * out.impulse
+    vs0 = vt0 + contact.radius * spin
+    vs_end = v0 * out.slip_end
+    vn_end = normal.restitution * v0
+    ratio = lambda a, b: jnp.where(b != 0, a / jnp.where(b != 0, b, 1.0), jnp.nan)  # noqa: E731
+    return ObliqueCollision(
+        normal=normal,
+        tangential_restitution=nan(ratio(vt_end, vt0)),
+        tangential_restitution_contact=nan(ratio(vs_end, vs0)),
+        tangential_velocity=nan(vt_end),
+        slip_velocity=nan(vs_end),
+        spin=nan(spin + v0 * out.impulse / (SOLID_SPHERE_INERTIA * contact.radius)),
+        rebound_angle=nan(jnp.arctan2(vt_end, vn_end)),
+        rebound_angle_contact=nan(jnp.arctan2(vs_end, vn_end)),
+        impulse_tangential=nan(s.momentum * out.impulse),
+        stick_time=nan(s.time * out.stick_time),
+        slip_time=nan(s.time * out.slip_time),
+        transitions=out.transitions,
+        outcome=normal.outcome,
     )

@@ -14,6 +14,16 @@ def _first_bad(arr: np.ndarray, bad: np.ndarray) -> str:
     return repr(first) if arr.ndim == 0 else f"{first!r} (in an array of shape {arr.shape})"
 
 
+def check_finite(name: str, value) -> None:
+    """Raise `ValueError` unless every element of `value` is finite."""
+    if value is None or not is_concrete(value):
+        return
+    arr = np.asarray(value, dtype=float)
+    bad = ~np.isfinite(arr)
+    if np.any(bad):
+        raise ValueError(f"`{name}` must be finite, got {_first_bad(arr, bad)}")
+
+
 def check_positive(name: str, value, *, allow_zero: bool = False) -> None:
     """Raise `ValueError` unless every element of `value` is finite and > 0 (≥ 0 with `allow_zero`)."""
     if value is None or not is_concrete(value):

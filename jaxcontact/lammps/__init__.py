@@ -17,8 +17,8 @@ one line says how to install it. The plugin's sources (`jaxcontact/lammps/plugin
 the GPL-2.0, as LAMMPS is; the rest of jaxcontact is MIT-licensed.
 """
 
+from .._physics.friction import Friction as Friction, mindlin_stiffness as mindlin_stiffness
 from ._commands import pair_commands as pair_commands, wall_commands as wall_commands
-from ._friction import Friction as Friction, mindlin_stiffness as mindlin_stiffness
 from ._install import lammps_instance as lammps_instance, LammpsNotInstalled as LammpsNotInstalled
 from ._plugin import plugin_path as plugin_path, PluginBuildError as PluginBuildError
 from ._run import (

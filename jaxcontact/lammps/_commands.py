@@ -9,10 +9,11 @@ import os
 import numpy as np
 
 from .._physics.contact import Contact
+from .._physics.friction import Friction
 from .._physics.materials import Material
 from .._physics.models import AbstractForceModel, PowerLaw
 from .._util.validation import is_concrete
-from ._friction import Friction
+from ._friction import check_plugin_friction, friction_words
 from ._plugin import plugin_path
 from ._soften import soften, softened
 
@@ -94,7 +95,7 @@ def route(model, contact: Contact, limit_damping: bool, friction: str = "") -> R
       computes K = 4/3·E*·√R* for each contact's own radii; otherwise `K α C β γ` as they are.
 
     Each followed by the `friction` keywords (`tangential ... rolling ...`, see
-    [`Friction`][jaxcontact.lammps.Friction]; where empty, the built-in route's frictionless
+    [`Friction`][jaxcontact.Friction]; where empty, the built-in route's frictionless
     `tangential linear_nohistory 0 0`), and `limit_damping` when asked for.
     """
     if not isinstance(model, AbstractForceModel):
@@ -190,9 +191,7 @@ def _softener(model, youngs_modulus, velocity_range, limit_damping, wall: bool =
 
 def _friction(friction) -> Friction | None:
     if friction is not None and not isinstance(friction, Friction):
-        raise ValueError(
-            f"`friction` must be a jaxcontact.lammps.Friction or None, got {type(friction).__name__}"
-        )
+        raise ValueError(f"`friction` must be a jaxcontact.Friction or None, got {type(friction).__name__}")
     return friction
 
 
@@ -202,7 +201,7 @@ def _friction_words(friction: Friction | None, materials, youngs_modulus) -> str
         return ""
     if youngs_modulus is not None:
         materials = [softened(m, scalar("youngs_modulus", youngs_modulus)) for m in materials]
-    return friction.words(*materials)
+    return friction_words(friction, *materials)
 
 
 def _kind(friction: Friction | None) -> str:
@@ -264,7 +263,7 @@ def pair_commands(
         what was kept. `None` (default): the materials' own moduli.
     - `velocity_range`: (lowest, highest) impact velocity in m/s over which softening keeps e:
         the calibration data's range. Needed with `youngs_modulus`.
-    - `friction`: a [`Friction`][jaxcontact.lammps.Friction] (sliding friction, a tangential
+    - `friction`: a [`Friction`][jaxcontact.Friction] (sliding friction, a tangential
         spring, rolling resistance) for every pair; Mindlin's stiffness, where not given, from
         each pair's two (softened) materials. `None` (default): frictionless.
 
@@ -309,6 +308,8 @@ def pair_commands(
         for (i, j, contact, materials), f in zip(pairs, softenings, strict=True)
     ]
     uses_plugin = routes[0][2].plugin
+    if uses_plugin:
+        check_plugin_friction(friction)
     lines.insert(0, f"# jaxcontact {type(model).__name__}, units si, {_kind(friction)}")
     lines += [f"#   {i} {j} {f.comment()}" for (i, j, *_), f in zip(pairs, softenings, strict=True) if f]
     lines.append("comm_modify vel yes  # contact forces need the ghost atoms' velocities")
@@ -366,7 +367,7 @@ def wall_commands(
         [`pair_commands`][jaxcontact.lammps.pair_commands]: the sphere's and the wall's E both
         become `youngs_modulus`, and the damping is re-calibrated for the softened sphere-wall
         contact.
-    - `friction`: a [`Friction`][jaxcontact.lammps.Friction] for the sphere-wall contact
+    - `friction`: a [`Friction`][jaxcontact.Friction] for the sphere-wall contact
         (Mindlin's stiffness, where not given, from the sphere's and the wall's materials), or
         `None` (default): frictionless. The torques' lever arm is the sphere's radius, as in
         LAMMPS's `fix wall/gran`.
@@ -389,6 +390,8 @@ def wall_commands(
     if softening is not None:
         model, contact = softening.model, softening.contact
     r = route(model, contact, False, _friction_words(friction, (sphere, wall), youngs_modulus))
+    if r.plugin:
+        check_plugin_friction(friction)
     wall_name = wall.name or "wall"
     lines = [
         f"# jaxcontact {type(model).__name__}, units si, {_kind(friction)}",

@@ -158,7 +158,7 @@ def collision(
         `sphere_b` defaults to `sphere_a`; give `wall` instead for a sphere-on-wall collision.
     - `v0`: the impact (approach) velocity, m/s.
     - `steps_per_contact`: time steps per elastic contact time (≥ 100).
-    - `friction`: a [`Friction`][jaxcontact.lammps.Friction] to export with the normal force
+    - `friction`: a [`Friction`][jaxcontact.Friction] to export with the normal force
         (head-on, it must change nothing), or `None`.
 
     **Returns:** a [`LammpsCollision`][jaxcontact.lammps.LammpsCollision] (restitution, the one

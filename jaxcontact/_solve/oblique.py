@@ -1,0 +1,459 @@
+"""The dimensionless oblique solve: the normal phases of `phases.py` with the tangential state
+(`tangential.py`) in the same `diffeqsolve`, the stick/slip transitions as events that end a
+segment, and exact derivatives by forward sensitivities.
+
+**Segments.** A `lax.while_loop` runs segments of one compiled `diffeqsolve`. Each ends at the
+first of: its normal phase's events (as in `phases.py`), the tangential transition of its mode
+(stick to slip where |ft| reaches μ|f|, slip to stick where the spring would unload below the
+limit), a certain capture or the time budget. A normal event advances the phase; a tangential one
+flips the mode and leaves the phase. No segment integrates across a transition or the turn.
+
+**Two events in one step.** diffrax ends a step at the first condition listed that changed sign
+in it, not at the earliest. The normal conditions are listed first; where a tangential condition
+is found past its root at a normal event (it crossed earlier in the same step), the phase is not
+advanced and a backward segment runs from there, with only the tangential conditions, to the
+transition, from which the solve goes on in the new mode (and meets the normal event again).
+
+**Resets.** At a slip-to-stick transition the history becomes the one that carries the slip force
+(`ScaledOblique.history_in_slip`); where the rescaled variants start to unload, h → h/a. The
+sensitivities go through both maps.
+"""
+
+import diffrax
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Bool, Float, Int
+import optimistix as optx
+
+from .options import SolverOptions
+from .outcome import Outcome
+from .phases import (
+    attraction_slack,
+    capture_bound,
+    capture_condition,
+    first_order_only,
+    normal_outcome,
+    phase_conditions,
+    PhaseEnds,
+)
+from .problem import ScaledCollision
+from .root import SafeSecant
+from .tangential import Mode, NORMAL_PARAMETERS, ScaledOblique, TANGENTIAL_PARAMETERS
+
+PARAMETERS = NORMAL_PARAMETERS + TANGENTIAL_PARAMETERS
+_STATE = 5
+# The most segments a collision may take: the four phases and this many transitions between
+# stick and slip (and backward segments). Beyond it the solve is EXHAUSTED.
+MAX_SEGMENTS = 32
+
+
+class ScaledObliqueCollision(eqx.Module):
+    """The dimensionless outcome of an oblique solve: the normal [`ScaledCollision`][], and the
+    tangential impulse J (m*·v0) and slip velocity at the end (v0), and the times in stick and
+    in slip (T). NaN where the collision did not separate (no rebound), or failed."""
+
+    normal: ScaledCollision
+    impulse: Float[Array, ""]
+    slip_end: Float[Array, ""]
+    stick_time: Float[Array, ""]
+    slip_time: Float[Array, ""]
+    transitions: Int[Array, ""]
+
+
+def _condition_functions(problem: ScaledOblique, mode: Mode, slack, held=False):
+    """The four float event conditions of a segment, functions of (s, y): the normal phase's two
+    and the mode's two tangential ones, each positive where the segment may go on and falling to
+    0 at its event. With `held`, the tangential ones are held at 1 (see `_held`)."""
+    default = jnp.result_type(float)
+    normal_one, normal_two = phase_conditions(problem.normal, mode.phase, slack)
+
+    def tangential(i):
+        def g(s, y):
+            return jnp.where(held, 1.0, problem.conditions(y, mode)[i]).astype(default)
+
+        return g
+
+    return (normal_one, normal_two, tangential(0), tangential(1))
+
+
+def _held(problem: ScaledOblique, phase, y, slack):
+    """Whether a segment that starts at `y` on the way out keeps its mode to separation: below
+    ξ = atol (`slack`) the force vanishes towards separation, and stick and slip could alternate
+    without end (a Zeno sequence, seen with Kuwabara-Kono's δ^(1/2) dashpot) over an impulse
+    below μ·Λ·atol^(1+β). Decided once per segment: a hold that switched on within one would
+    raise a condition that had fallen below 0 back above it, and the root finder could take
+    separation for the transition before it."""
+    return (phase >= 2) & (problem.normal.overlap(y[1]) < slack)
+
+
+def _earliest(conditions, s_start):
+    """One condition that falls to 0 at the earliest root of any of `conditions` in a step (their
+    minimum): diffrax ends a step at the first condition listed that changed sign in it, not at
+    the earliest, and two transitions can fall in one step (a slip just before the force turns
+    attractive). Taken as positive at the segment's start, where some of them are 0 by
+    construction and rise (the force rate and the tangential ones at first touch; the new mode's
+    at a transition): a minimum of 0 there would keep diffrax from seeing the first step's
+    crossings."""
+    return lambda s, y: jnp.where(s == s_start, 1.0, jnp.min(jnp.stack([g(s, y) for g in conditions])))
+
+
+class _Sensitivities(eqx.Module):
+    """The forward sensitivities S = ∂y/∂p of the oblique state (see `phases._Sensitivities`)."""
+
+    problem: ScaledOblique
+    names: tuple = eqx.field(static=True)
+    p: Array
+
+    def rebuild(self, p) -> ScaledOblique:
+        return self.problem.with_parameters(**{n: p[i] for i, n in enumerate(self.names)})
+
+    def vector_field(self, mode):
+        def field(s, state, args):
+            y, S = state
+            fn = lambda yy, pp: self.rebuild(pp).field(s, yy, mode)  # noqa: E731
+            tangent = lambda Sj, ej: jax.jvp(fn, (y, self.p), (Sj, ej))[1]  # noqa: E731
+            return fn(y, self.p), jax.vmap(tangent, in_axes=(1, 0), out_axes=1)(
+                S, jnp.eye(len(self.names), dtype=self.p.dtype)
+            )
+
+        return field
+
+    def at_event(self, conditions_of, which, s, y, S, mode):
+        """(S + f·ds*/dp, ds*/dp) at the event that `which` marks: the total derivative of the
+        state there and of the event's s (see `phases._Sensitivities.at_event`)."""
+        f = self.problem.field(s, y, mode)
+        zero = jnp.zeros_like(s)
+        num, den = 0.0, 0.0
+        eye = jnp.eye(len(self.names), dtype=self.p.dtype)
+        for i, marked in enumerate(which):
+            g = lambda s, y, p, i=i: conditions_of(self.rebuild(p))[i](s, y)  # noqa: E731
+            linear = lambda *t, g=g: jax.jvp(g, (s, y, self.p), t)[1]  # noqa: E731
+            across = jax.vmap(lambda Sj, ej, linear=linear: linear(zero, Sj, ej), in_axes=(1, 0))(S, eye)
+            num = num + jnp.where(marked, across, 0.0)
+            den = den + jnp.where(marked, linear(jnp.ones_like(s), f, jnp.zeros_like(self.p)), 0.0)
+        hit = jnp.any(which)
+        ds = jnp.where(hit, -num / jnp.where(hit & (den != 0), den, 1.0), 0.0)
+        return S + jnp.outer(f, ds), ds
+
+    def reset(self, fn, y, S):
+        """(fn(y, problem), its sensitivities) for a reset map fn of the state."""
+        k = len(self.names)
+        value = fn(y, self.problem)
+        if not k:
+            return value, S
+        g = lambda yy, pp: fn(yy, self.rebuild(pp))  # noqa: E731
+        tangent = lambda Sj, ej: jax.jvp(g, (y, self.p), (Sj, ej))[1]  # noqa: E731
+        return value, jax.vmap(tangent, in_axes=(1, 0), out_axes=1)(S, jnp.eye(k, dtype=self.p.dtype))
+
+
+def _norm(p, k):
+    """The controller's norm: the state's error, z weighted by p (see `phases._norm`)."""
+    weight = jnp.stack(
+        [jnp.ones_like(p), jnp.ones_like(p), jnp.asarray(p), jnp.ones_like(p), jnp.ones_like(p)]
+    )
+
+    def norm(error):
+        return optx.rms_norm((error[0] if k else error) * weight)
+
+    return norm
+
+
+class _SegmentEnd(eqx.Module):
+    s: Float[Array, ""]
+    y: Float[Array, "5"]
+    S: Float[Array, "5 k"]
+    mask: Bool[Array, "2"]
+    steps: Int[Array, ""]
+    failed: Bool[Array, ""]
+
+
+def _integrate(sens, conditions, mode, s, s_end, y, S, go, options, dtype) -> _SegmentEnd:
+    problem, k = sens.problem, len(sens.names)
+    rtol, atol, root_tol = options.tolerances(dtype)
+    if k:
+        field, y0 = sens.vector_field(mode), (y, S)
+        wrap = lambda g: lambda t, y, args, **kw: g(t, y[0])  # noqa: E731
+    else:
+        field, y0 = (lambda s, y, args: problem.field(s, y, mode)), y
+        wrap = lambda g: lambda t, y, args, **kw: g(t, y)  # noqa: E731
+    sol = diffrax.diffeqsolve(
+        diffrax.ODETerm(field),
+        options.solver,
+        s,
+        jnp.where(go, s_end, s),
+        None,
+        y0,
+        saveat=diffrax.SaveAt(t1=True),
+        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, norm=_norm(problem.normal.p, k)),
+        event=diffrax.Event(
+            tuple(wrap(g) for g in conditions), SafeSecant(root_tol, root_tol), direction=False
+        ),
+        max_steps=options.max_steps,
+        throw=False,
+        adjoint=diffrax.ForwardMode(),
+    )
+    s_at = sol.ts[-1]
+    state = jax.tree.map(lambda a: a[-1], sol.ys)
+    y_at = state[0] if k else state
+    okay = (sol.result == diffrax.RESULTS.successful) | (sol.result == diffrax.RESULTS.event_occurred)
+    failed = go & ~(okay & jnp.isfinite(s_at) & jnp.all(jnp.isfinite(y_at)))
+    return _SegmentEnd(
+        s=s_at,
+        y=y_at,
+        S=state[1] if k else S,
+        mask=jnp.stack(sol.event_mask) & go & ~failed,  # (the earliest condition, the capture)
+        steps=jnp.where(go, sol.stats["num_steps"], 0),
+        failed=failed,
+    )
+
+
+class _Carry(eqx.Module):
+    s: Array
+    y: Array
+    T: Array  # the total derivative of the state at the segment's start, (5, k)
+    ds: Array  # ... and of its s, (k,)
+    mode: Mode
+    go: Array
+    fresh: Array  # the last segment ended a phase
+    points: Array
+    jacs: Array
+    fired: Array
+    steps: Array
+    at_max: Array
+    attracted: Array
+    exhausted: Array
+    segments: Array
+    transitions: Array
+    times: Array  # (stick, slip) time, T
+    times_jac: Array  # (2, k)
+
+
+class _Context(eqx.Module):
+    """What every segment of one solve shares."""
+
+    sens: _Sensitivities
+    bound: object
+    slack: Array
+    s_max: Array
+    rescaled: object
+    options: SolverOptions
+    dtype: object = eqx.field(static=True)
+
+
+def _segment(ctx: "_Context", c: _Carry) -> _Carry:
+    """One segment of the solve (see the module docstring), from the carry `c` to the next."""
+    problem, sens, options, dtype = ctx.sens.problem, ctx.sens, ctx.options, ctx.dtype
+    bound, slack, s_max, k, rescaled = ctx.bound, ctx.slack, ctx.s_max, len(ctx.sens.names), ctx.rescaled
+    phase, mode, y = c.mode.phase, c.mode, c.y
+    turns_at_once = c.go & (phase == 2) & (problem.normal.attraction_margin(y[1], y[2], slack) <= 0)
+    separates_at_once = c.go & (phase == 3) & (y[1] <= 0)
+    held = _held(problem, phase, y, slack)
+    # A phase that starts in a mode its tangential conditions rule out (beyond rounding)
+    # changes mode where it starts: at the turn to attraction, where |f| starts to grow again
+    # and a slip stops at once.
+    t_start = jnp.stack(problem.conditions(y, mode))
+    flips_at_once = c.go & c.fresh & ~held & ~turns_at_once & ~separates_at_once & (jnp.min(t_start) < -slack)
+    at_once = turns_at_once | separates_at_once | flips_at_once
+    conditions_of = lambda pr: _condition_functions(pr, mode, slack, held)  # noqa: E731
+    conditions = (_earliest(conditions_of(problem), c.s), capture_condition(bound, phase, dtype))
+    run = c.go & ~at_once
+    # The sensitivities at fixed s from the total derivative at the start: this segment's
+    # field carries the start's shift in s (S = T - f·ds/dp).
+    S0 = c.T - jnp.outer(problem.field(c.s, y, mode), c.ds) if k else c.T
+    end = _integrate(sens, conditions, mode, c.s, s_max, y, S0, run, options, dtype)
+    # Which condition ended the segment: the one nearest 0 at its end.
+    values = jnp.stack([g(end.s, end.y) for g in conditions_of(problem)])
+    first = jnp.argmin(values)
+    event = end.mask[0]
+    which = (jnp.arange(4) == first) & event
+    which = jnp.select(
+        [turns_at_once, separates_at_once, flips_at_once],
+        [
+            jnp.array([True, False, False, False]),
+            jnp.array([False, True, False, False]),
+            jnp.concatenate([jnp.array([False, False]), jnp.arange(2) == jnp.argmin(t_start)]),
+        ],
+        which,
+    )
+    normal_hit = which[0] | which[1]
+    flips = which[2] | which[3]
+    both = (phase == 0) & (end.y[2] <= 0)
+    completes = ~flips  # the phase ends here (or did not run)
+    y_end = jnp.where(run, end.y, y)
+    # The total derivative of the state where the segment ended, and of that s (a segment
+    # that did not run ends where it started).
+    S_end, ds_end = end.S, c.ds
+    if k:
+        marked = jnp.concatenate([jnp.where(both, jnp.array([False, True]), which[:2]), which[2:]])
+        total, ds = sens.at_event(conditions_of, marked & ~at_once, end.s, end.y, end.S, mode)
+        S_end, ds_end = jnp.where(run, total, c.T), jnp.where(run, ds, c.ds)
+    s_end = jnp.where(run, end.s, c.s)
+    # The times in stick and in slip.
+    slot = jnp.where(mode.stick, 0, 1)
+    times = c.times.at[slot].add(y_end[0] - y[0])
+    times_jac = c.times_jac.at[slot].add(S_end[0] - c.T[0])
+    # The normal bookkeeping of `phases._run`, where the phase completes.
+    hit = normal_hit
+    skip_next = (phase == 0) & (which[1] | both)
+    go_next = (
+        jnp.select([phase == 0, phase == 1, phase == 2], [hit & ~skip_next, hit | c.at_max, which[0]], False)
+        & ~end.failed
+    )
+    at = jnp.minimum(phase, 3)
+    previous = c.jacs[jnp.maximum(at - 1, 0)]
+    points = jnp.where(completes, c.points.at[at].set(y_end), c.points)
+    jacs = jnp.where(completes, c.jacs.at[at].set(jnp.where(c.go, S_end, previous)), c.jacs)
+    fired = jnp.where(completes, c.fired.at[at].set(hit), c.fired)
+    attracted = jnp.where(completes & (phase == 2), which[0], c.attracted)
+    at_max = jnp.where(completes & (phase == 0), hit & skip_next, c.at_max)
+    new_phase = jnp.where(completes, phase + 1, phase)
+    # The mode after the segment (stick to slip: σ = +1 where ft reached +μ|f|), and the
+    # resets of the history.
+    new_stick = jnp.where(flips, ~mode.stick, mode.stick)
+    new_sigma = jnp.where(flips & mode.stick, jnp.where(which[2], 1.0, -1.0), mode.sigma)
+    unstick = flips & ~mode.stick
+    unloads = completes & go_next & (new_phase == 2)
+
+    def reset(yy, pr):
+        h = jnp.where(unstick, pr.history_in_slip(yy, phase, mode.sigma), yy[3])
+        if rescaled is not False:
+            # Into unloading: h → h/a (a > 0 at maximum overlap).
+            a = jnp.sqrt(pr.normal.overlap(yy[1]))
+            h = jnp.where(unloads & rescaled, h / jnp.where(a > 0, a, 1.0), h)
+        return yy.at[3].set(h)
+
+    y_next, T_next = sens.reset(reset, y_end, S_end)
+    return _Carry(
+        s=s_end,
+        y=y_next,
+        T=T_next,
+        ds=ds_end,
+        mode=Mode(new_phase, new_stick, new_sigma),
+        go=jnp.where(completes, go_next, c.go) & ~end.failed,
+        fresh=completes,
+        points=points,
+        jacs=jacs,
+        fired=fired,
+        steps=c.steps + end.steps,
+        at_max=at_max,
+        attracted=attracted,
+        exhausted=c.exhausted | end.failed,
+        segments=c.segments + 1,
+        transitions=c.transitions + flips.astype(jnp.int32),
+        times=times,
+        times_jac=times_jac,
+    )
+
+
+def _run(problem: ScaledOblique, options, dtype, names: tuple):
+    """The segments; returns (normal `PhaseEnds`, their Jacobian (4, 5, k), the final carry)."""
+    k = len(names)
+    p = jnp.stack([jnp.asarray(_parameter(problem, n), dtype) for n in names]) if k else jnp.zeros(0, dtype)
+    sens = _Sensitivities(problem, names, p)
+    bound = capture_bound(problem.normal, options, dtype)
+    slack = attraction_slack(options, dtype)
+    s_max = 2 * jnp.asarray(options.max_scaled_time, dtype) + 16
+
+    ctx = _Context(sens, bound, slack, s_max, problem.rescaled, options, dtype)
+    stick, sigma = problem.start()
+    start = jnp.array([0.0, 0.0, 1.0, 0.0, 0.0], dtype)
+    false = jnp.array(False)
+    init = _Carry(
+        s=jnp.zeros((), dtype),
+        y=start,
+        T=jnp.zeros((_STATE, k), dtype),
+        ds=jnp.zeros(k, dtype),
+        mode=Mode(jnp.zeros((), jnp.int32), stick, jnp.asarray(sigma, dtype)),
+        go=jnp.array(True),
+        fresh=false,
+        points=jnp.tile(start, (4, 1)),
+        jacs=jnp.zeros((4, _STATE, k), dtype),
+        fired=jnp.zeros(4, bool),
+        steps=jnp.zeros((), jnp.int32),
+        at_max=false,
+        attracted=false,
+        exhausted=false,
+        segments=jnp.zeros((), jnp.int32),
+        transitions=jnp.zeros((), jnp.int32),
+        times=jnp.zeros(2, dtype),
+        times_jac=jnp.zeros((2, k), dtype),
+    )
+    out = jax.lax.while_loop(
+        lambda c: (c.mode.phase < 4) & (c.segments < MAX_SEGMENTS), lambda c: _segment(ctx, c), init
+    )
+    exhausted = out.exhausted | (out.mode.phase < 4)
+    ends = PhaseEnds(out.points[:, :3], out.fired, out.at_max, out.attracted, exhausted, out.steps)
+    return ends, out
+
+
+def _parameter(problem: ScaledOblique, name):
+    return getattr(problem.normal, name) if name in NORMAL_PARAMETERS else getattr(problem, name)
+
+
+def _solve_plain(problem, options, dtype):
+    ends, out = _run(problem, options, dtype, ())
+    _, atol, _ = options.tolerances(dtype)
+    return _assemble(problem, ends, out.points, out.times, out.transitions, atol)
+
+
+def _assemble(problem, ends, points, times, transitions, atol):
+    normal = normal_outcome(problem.normal, ends, points[:, :3], atol)
+    attracted = ends.fired[2] & ends.attracted
+    J = jnp.where(attracted, points[3, 4], points[2, 4])
+    rebound = lambda x: jnp.where(normal.outcome == Outcome.SEPARATED, x, jnp.nan)  # noqa: E731
+    return ScaledObliqueCollision(
+        normal=normal,
+        impulse=rebound(J),
+        slip_end=rebound(problem.slip_velocity(J)),
+        stick_time=rebound(times[0]),
+        slip_time=rebound(times[1]),
+        transitions=transitions,
+    )
+
+
+@eqx.filter_custom_jvp
+def _solve(problem, options, dtype):
+    return _solve_plain(problem, options, dtype)
+
+
+@_solve.def_jvp
+def _solve_jvp(primals, tangents, dtype):
+    problem, options = primals
+    t_problem = tangents[0]
+    names = tuple(n for n in PARAMETERS if t_problem is not None and _tangent_of(t_problem, n) is not None)
+    _, atol, _ = options.tolerances(dtype)
+    if not names:
+        return _solve_plain(problem, options, dtype), None
+    cut = jax.tree.map(lambda x: jax.lax.stop_gradient(x) if eqx.is_array(x) else x, problem)
+    ends, out = _run(cut, options, dtype, names)
+    p_dot = jnp.stack([jnp.asarray(_tangent_of(t_problem, n), dtype) for n in names])
+    p = jnp.stack([jnp.asarray(_parameter(problem, n), dtype) for n in names])
+    p_dot = p_dot * first_order_only(jnp.ones_like(p) + 0.0 * p)
+    unmasked = eqx.tree_at(lambda e: e.exhausted, ends, jnp.zeros_like(ends.exhausted))
+
+    def outcome(points, times, p):
+        rebuilt = problem.with_parameters(**{n: p[i] for i, n in enumerate(names)})
+        return _assemble(rebuilt, unmasked, points, times, out.transitions, atol)
+
+    _, t_out = jax.jvp(outcome, (out.points, out.times, p), (out.jacs @ p_dot, out.times_jac @ p_dot, p_dot))
+    value = _assemble(problem, ends, out.points, out.times, out.transitions, atol)
+    failed = jnp.where(ends.exhausted | ~jnp.all(jnp.isfinite(out.jacs)), jnp.nan, 1.0)
+    t_out = eqx.tree_at(
+        lambda o: (o.normal.separated, o.normal.outcome, o.normal.num_steps, o.transitions),
+        t_out,
+        (None, None, None, None),
+        is_leaf=lambda x: x is None,
+    )
+    return value, jax.tree.map(lambda t: t * failed, t_out)
+
+
+def _tangent_of(t_problem, name):
+    if name in NORMAL_PARAMETERS:
+        return getattr(t_problem.normal, name, None) if t_problem.normal is not None else None
+    return getattr(t_problem, name, None)
+
+
+def solve_oblique(problem: ScaledOblique, options: SolverOptions, dtype) -> ScaledObliqueCollision:
+    """Solve one dimensionless oblique collision, differentiably in its parameters."""
+    return _solve(problem, options, dtype=dtype)
