@@ -62,6 +62,7 @@ test-fast: $(STAMP_TEST)
 # Benchmarks: scripts that print their figures and append them to benchmarks/RESULTS.md.
 bench: $(STAMP_TEST)
 	$(BIN)/python benchmarks/collide_timing.py
+	$(BIN)/python benchmarks/oblique_timing.py
 	$(BIN)/python benchmarks/calibration_timing.py
 	$(BIN)/python benchmarks/physical_range_sweep.py
 	$(BIN)/python benchmarks/derivative_accuracy.py

@@ -19,12 +19,10 @@ transition, from which the solve goes on in the new mode (and meets the normal e
 sensitivities go through both maps.
 """
 
-import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-from jaxtyping import Array, Bool, Float, Int
-import optimistix as optx
+from jaxtyping import Array, Float, Int
 
 from .options import SolverOptions
 from .outcome import Outcome
@@ -38,7 +36,7 @@ from .phases import (
     PhaseEnds,
 )
 from .problem import ScaledCollision
-from .root import SafeSecant
+from .segment import error_norm, integrate_segment, SegmentEnd
 from .tangential import Mode, NORMAL_PARAMETERS, ScaledOblique, TANGENTIAL_PARAMETERS
 
 PARAMETERS = NORMAL_PARAMETERS + TANGENTIAL_PARAMETERS
@@ -147,64 +145,19 @@ class _Sensitivities(eqx.Module):
         return value, jax.vmap(tangent, in_axes=(1, 0), out_axes=1)(S, jnp.eye(k, dtype=self.p.dtype))
 
 
-def _norm(p, k):
-    """The controller's norm: the state's error, z weighted by p (see `phases._norm`)."""
-    weight = jnp.stack(
-        [jnp.ones_like(p), jnp.ones_like(p), jnp.asarray(p), jnp.ones_like(p), jnp.ones_like(p)]
-    )
-
-    def norm(error):
-        return optx.rms_norm((error[0] if k else error) * weight)
-
-    return norm
-
-
-class _SegmentEnd(eqx.Module):
-    s: Float[Array, ""]
-    y: Float[Array, "5"]
-    S: Float[Array, "5 k"]
-    mask: Bool[Array, "2"]
-    steps: Int[Array, ""]
-    failed: Bool[Array, ""]
-
-
-def _integrate(sens, conditions, mode, s, s_end, y, S, go, options, dtype) -> _SegmentEnd:
+def _integrate(sens, conditions, mode, s, s_end, y, S, go, options, dtype) -> SegmentEnd:
+    """One segment's solve from (s, y, S) to its first event (`integrate_segment`)."""
     problem, k = sens.problem, len(sens.names)
-    rtol, atol, root_tol = options.tolerances(dtype)
     if k:
         field, y0 = sens.vector_field(mode), (y, S)
         wrap = lambda g: lambda t, y, args, **kw: g(t, y[0])  # noqa: E731
     else:
         field, y0 = (lambda s, y, args: problem.field(s, y, mode)), y
         wrap = lambda g: lambda t, y, args, **kw: g(t, y)  # noqa: E731
-    sol = diffrax.diffeqsolve(
-        diffrax.ODETerm(field),
-        options.solver,
-        s,
-        jnp.where(go, s_end, s),
-        None,
-        y0,
-        saveat=diffrax.SaveAt(t1=True),
-        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, norm=_norm(problem.normal.p, k)),
-        event=diffrax.Event(
-            tuple(wrap(g) for g in conditions), SafeSecant(root_tol, root_tol), direction=False
-        ),
-        max_steps=options.max_steps,
-        throw=False,
-        adjoint=diffrax.ForwardMode(),
-    )
-    s_at = sol.ts[-1]
-    state = jax.tree.map(lambda a: a[-1], sol.ys)
-    y_at = state[0] if k else state
-    okay = (sol.result == diffrax.RESULTS.successful) | (sol.result == diffrax.RESULTS.event_occurred)
-    failed = go & ~(okay & jnp.isfinite(s_at) & jnp.all(jnp.isfinite(y_at)))
-    return _SegmentEnd(
-        s=s_at,
-        y=y_at,
-        S=state[1] if k else S,
-        mask=jnp.stack(sol.event_mask) & go & ~failed,  # (the earliest condition, the capture)
-        steps=jnp.where(go, sol.stats["num_steps"], 0),
-        failed=failed,
+    one = jnp.ones_like(problem.normal.p)
+    weight = jnp.stack([one, one, jnp.asarray(problem.normal.p), one, one])  # (t, w, z, h, J)
+    return integrate_segment(
+        field, y0, [wrap(g) for g in conditions], s, s_end, go, options, dtype, error_norm(weight, bool(k))
     )
 
 
@@ -283,10 +236,10 @@ def _segment(ctx: "_Context", c: _Carry) -> _Carry:
     y_end = jnp.where(run, end.y, y)
     # The total derivative of the state where the segment ended, and of that s (a segment
     # that did not run ends where it started).
-    S_end, ds_end = end.S, c.ds
+    S_end, ds_end = end.sensitivities(S0), c.ds
     if k:
         marked = jnp.concatenate([jnp.where(both, jnp.array([False, True]), which[:2]), which[2:]])
-        total, ds = sens.at_event(conditions_of, marked & ~at_once, end.s, end.y, end.S, mode)
+        total, ds = sens.at_event(conditions_of, marked & ~at_once, end.s, end.y, end.sensitivities(S0), mode)
         S_end, ds_end = jnp.where(run, total, c.T), jnp.where(run, ds, c.ds)
     s_end = jnp.where(run, end.s, c.s)
     # The times in stick and in slip.

@@ -60,20 +60,18 @@ the JVPs of diffrax's loops and root finders. Second derivatives raise `NotImple
 
 import dataclasses
 
-import diffrax
 import equinox as eqx
 import jax
 from jax.extend.core import Primitive
 from jax.interpreters import ad, batching, mlir
 import jax.numpy as jnp
 from jaxtyping import Array, Bool, Float, Int
-import optimistix as optx
 
 from .capture import CaptureBound
 from .options import SolverOptions
 from .outcome import Outcome
 from .problem import Scaled, ScaledCollision
-from .root import SafeSecant
+from .segment import error_norm, integrate_segment
 
 PARAMETERS = ("lam", "alpha", "beta", "gamma")
 
@@ -217,19 +215,6 @@ class _Sensitivities(eqx.Module):
         return S + jnp.outer(f, ds)
 
 
-def _norm(p, k):
-    """The step-size controller's norm of the scaled error: the state's only, with the rate
-    variable z weighted by p (u = sign(z)|z|^p, so that the tolerance applies to u). The
-    sensitivities (k > 0) are carried, not controlled: the augmented solve takes the plain solve's
-    steps, and returns its values."""
-    weight = jnp.stack([jnp.ones_like(p), jnp.ones_like(p), jnp.asarray(p)])
-
-    def norm(error):
-        return optx.rms_norm((error[0] if k else error) * weight)
-
-    return norm
-
-
 class _PhaseEnd(eqx.Module):
     """Where one phase's solve stopped: the independent variable, the state and sensitivities, the
     event mask of its two conditions (a stop because the collision is certainly captured fires
@@ -248,7 +233,6 @@ def _integrate(sens: _Sensitivities, bound, phase, s, y, S, go, options, dtype) 
     budget (nothing when `go` is False): one `diffeqsolve`, with the sensitivities when `sens`
     has parameters."""
     problem, k = sens.problem, len(sens.names)
-    rtol, atol, root_tol = options.tolerances(dtype)
     conditions = phase_conditions(problem, phase, attraction_slack(options, dtype)) + (
         capture_condition(bound, phase, dtype),
     )
@@ -263,39 +247,17 @@ def _integrate(sens: _Sensitivities, bound, phase, s, y, S, go, options, dtype) 
     # the range of s only has to hold that. (Ending at s = budget, as before issue 32, ended a
     # rebound that returns at 999 T of a 1000 T budget as captured.)
     s_max = 2 * jnp.asarray(options.max_scaled_time, dtype) + 16
-    sol = diffrax.diffeqsolve(
-        diffrax.ODETerm(field),
-        options.solver,
-        s,
-        jnp.where(go, s_max, s),
-        None,
-        y0,
-        saveat=diffrax.SaveAt(t1=True),
-        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, norm=_norm(problem.p, k)),
-        event=diffrax.Event(
-            tuple(wrap(g) for g in conditions), SafeSecant(root_tol, root_tol), direction=False
-        ),
-        max_steps=options.max_steps,
-        throw=False,
-        # (Never differentiated by diffrax, the custom JVP below does: its plain loops, not the
-        # checkpointed ones that reverse mode would need.)
-        adjoint=diffrax.ForwardMode(),
+    weight = jnp.stack([jnp.ones_like(problem.p), jnp.ones_like(problem.p), jnp.asarray(problem.p)])
+    end = integrate_segment(
+        field, y0, [wrap(g) for g in conditions], s, s_max, go, options, dtype, error_norm(weight, bool(k))
     )
-    s_end = sol.ts[-1]
-    state = jax.tree.map(lambda a: a[-1], sol.ys)
-    y_end = state[0] if k else state
-    # A phase that runs out of steps, or ends non-finite (a stiff solve whose last, rejected step
-    # overflowed), has not kept its tolerance. (The sensitivities are not checked here: they do not
-    # steer the steps; non-finite ones give NaN derivatives.)
-    okay = (sol.result == diffrax.RESULTS.successful) | (sol.result == diffrax.RESULTS.event_occurred)
-    failed = go & ~(okay & jnp.isfinite(s_end) & jnp.all(jnp.isfinite(y_end)))
     return _PhaseEnd(
-        s=s_end,
-        y=y_end,
-        S=state[1] if k else S,
-        mask=jnp.stack(sol.event_mask[:2]) & go & ~failed,
-        steps=jnp.where(go, sol.stats["num_steps"], 0),
-        failed=failed,
+        s=end.s,
+        y=end.y,
+        S=end.sensitivities(S),
+        mask=end.mask[:2],
+        steps=end.steps,
+        failed=end.failed,
     )
 
 
