@@ -67,9 +67,8 @@ def main() -> None:
         compile_s = time.perf_counter() - start
         steady = median_time(lambda fn=fn, args=args: fn(*args), repeats=5)
         rows.append((name, compile_s, 1e6 * steady / N))
-        log.say(
-            f"{name}: first call (compile) {compile_s:.1f} s, steady median {1e6 * steady / N:.1f} µs per collision"
-        )
+        per = 1e6 * steady / N
+        log.say(f"{name}: first call (compile) {compile_s:.1f} s, steady median {per:.1f} µs per collision")
     log.say(
         f"ratio oblique/normal, forward: {rows[1][2] / rows[0][2]:.2f}x steady, "
         f"{rows[1][1] / rows[0][1]:.2f}x compile; jacfwd: {rows[3][2] / rows[2][2]:.2f}x steady, "
