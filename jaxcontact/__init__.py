@@ -35,6 +35,10 @@ from ._inference.oblique import (
     calibrate_oblique as calibrate_oblique,
     ObliqueCalibration as ObliqueCalibration,
 )
+from ._inference.oblique_posterior import (
+    ObliquePosterior as ObliquePosterior,
+    posterior_oblique as posterior_oblique,
+)
 from ._inference.posterior import Posterior as Posterior, RestitutionBand as RestitutionBand
 from ._inference.priors import Prior as Prior
 from ._inference.sampling import posterior as posterior, posterior_batch as posterior_batch

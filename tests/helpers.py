@@ -310,3 +310,14 @@ def run_small_example(script: pathlib.Path, out: pathlib.Path) -> dict:
     )
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return json.loads((out / "results.json").read_text())
+
+
+def generated_like(data, clean, noise: float, seed: int, source: str):
+    """Measurements at `data`'s speed, angles, quantities and σ with values GENERATED: `clean` plus
+    Gaussian noise of `noise` σ (seeded). Synthetic, not measurements."""
+    import jaxcontact as jc
+
+    rng = np.random.default_rng(seed)
+    value = np.asarray(clean) + noise * np.asarray(data.sigma) * rng.standard_normal(np.size(clean))
+    same = dict(speed=data.speed, angle=data.angle, quantity=data.quantity, sigma=data.sigma)
+    return jc.ObliqueMeasurements(value=value, source=source, **same)

@@ -9,6 +9,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from helpers import generated_like
 import jaxcontact as jc
 import jaxcontact.lammps as jl
 
@@ -38,16 +39,7 @@ def _generated(noise: float, seed: int = 0):
     `noise` σ."""
     data = jc.kharaz_measurements()
     clean = _values(TRUTH["mu"], TRUTH["stiffness"], TRUTH["damping"], data)
-    rng = np.random.default_rng(seed)
-    value = clean + noise * np.asarray(data.sigma) * rng.standard_normal(clean.size)
-    return jc.ObliqueMeasurements(
-        speed=data.speed,
-        angle=data.angle,
-        quantity=data.quantity,
-        value=value,
-        sigma=data.sigma,
-        source="generated",
-    )
+    return generated_like(data, clean, noise, seed, "generated")
 
 
 FIT = ("mu", "stiffness", "damping")  # one compile for the tests
@@ -95,6 +87,21 @@ def test_three_parameters_and_their_standard_errors():
     np.testing.assert_allclose(
         np.asarray(cal.covariance), variance * np.linalg.inv(jacobian.T @ jacobian), rtol=1e-3
     )
+
+
+def test_a_fit_that_fails_says_why():
+    """A fit out of its budget is not converged and says so; one whose solves run out of
+    `max_steps` has NaN values (never numbers), the start as its parameters, and says why."""
+    data = _generated(0.0)
+    start = jc.Friction(mu=0.2, stiffness=0.6 * STIFFNESS)
+    model = jc.KuwabaraKono(3e3)
+    short = jc.calibrate_oblique(model, start, CONTACT, data, fit=FIT, steps=1, **TIGHT)
+    assert not bool(short.converged) and int(short.status) == 1 and "budget" in short.reason
+    assert int(short.num_steps) == 1 and np.all(np.isfinite(np.asarray(short.fitted)))
+    starved = jc.calibrate_oblique(model, start, CONTACT, data, fit=FIT, steps=3, max_steps=4, **TIGHT)
+    assert not bool(starved.converged) and "max_steps" in starved.reason
+    assert np.all(np.isnan(np.asarray(starved.fitted))) and np.all(np.isnan(np.asarray(starved.residuals)))
+    np.testing.assert_array_equal(np.asarray(starved.params), np.log([0.2, 0.6 * STIFFNESS, 3e3]))
 
 
 def test_the_bundled_measurements():

@@ -19,7 +19,7 @@ from .._solve.options import SolverOptions
 from .._solve.outcome import Outcome
 from .._solve.single import collide_oblique_one, traced_variant
 from .._util.arrays import cast
-from .fitting import decode, Family, free_parameters
+from .fitting import decode, Family, free_parameters, STATUS
 from .optimizers import LevenbergMarquardt, Point
 
 # What `calibrate_oblique` can fit, by name: μ, the tangential stiffness, the normal damping.
@@ -45,8 +45,10 @@ class ObliqueCalibration(eqx.Module):
     - `fitted`: the model's value at each data point, shape (N,), in the data's units.
     - `residuals`: (fitted − value)/σ, shape (N,).
     - `rms`: the root mean square of `residuals`.
-    - `converged`: whether the Gauss-Newton step fell below `tol` (relative) or 1e-3 of each
-        standard error.
+    - `status`: why the fit stopped, as a code; `reason` says it in words and `converged` is
+        `status == 0`: the Gauss-Newton step fell below `tol` (relative) with every value finite and
+        every fitted impact separated. Otherwise `params` is the best point found (the start where
+        none was finite), and a value whose solve ran out of `max_steps` is NaN.
     - `num_steps`: the model evaluations taken.
     - `separated`: whether every fitted impact separated (a captured one has no rebound).
     """
@@ -61,13 +63,23 @@ class ObliqueCalibration(eqx.Module):
     fitted: Float[Array, " N"]
     residuals: Float[Array, " N"]
     rms: Float[Array, ""]
-    converged: Bool[Array, ""]
+    status: Int[Array, ""]
     num_steps: Int[Array, ""]
     separated: Bool[Array, ""]
 
+    @property
+    def converged(self) -> Bool[Array, ""]:
+        return self.status == 0
 
-class _Problem(eqx.Module):
-    """What the residuals depend on besides θ: the start, the contact and the data."""
+    @property
+    def reason(self) -> str:
+        """Why the fit stopped, in words."""
+        return STATUS[int(self.status)]
+
+
+class ObliqueProblem(eqx.Module):
+    """What the residuals depend on besides θ: the start, the contact, the data and the solver's
+    options (`prepare` makes it)."""
 
     fit: tuple[str, ...] = eqx.field(static=True)
     model: AbstractForceModel
@@ -122,8 +134,9 @@ class _Problem(eqx.Module):
 
 
 def _start(fit, model, friction, contact, dtype):
-    """(θ0, the names of θ): log μ, log k_t and the normal model's θ (as `calibrate` encodes it)."""
-    parts, names = [], []
+    """(θ0, the names of θ, the normal model's `Family` or None): log μ, log k_t and the normal
+    model's θ (as `calibrate` encodes it)."""
+    parts, names, family = [], [], None
     if "mu" in fit:
         parts.append(jnp.log(jnp.asarray(friction.mu, dtype))[None])
         names.append("log_mu")
@@ -131,18 +144,22 @@ def _start(fit, model, friction, contact, dtype):
         parts.append(jnp.log(jnp.asarray(friction.stiffness, dtype))[None])
         names.append("log_stiffness")
     if "damping" in fit:
-        parts.append(Family.encode(model, contact, dtype)[0])
+        theta, family = Family.encode(model, contact, dtype)
+        parts.append(theta)
         names.extend("normal_" + n for n in free_parameters(model))
-    return jnp.concatenate(parts), tuple(names)
+    return jnp.concatenate(parts), tuple(names), family
 
 
 @eqx.filter_jit
-def _fit(problem: _Problem, theta0, steps, tol):
+def _fit(problem: ObliqueProblem, theta0, steps, tol):
     optimizer = LevenbergMarquardt()
     dtype = theta0.dtype
     inf = jnp.asarray(jnp.inf, dtype)
     n, p = problem.data.value.shape[0], theta0.shape[0]
-    empty = Point(theta0, jnp.full(n, inf), jnp.zeros((n, p), dtype), jnp.zeros(n, dtype), jnp.zeros(n, bool))
+    # Nothing accepted yet: no fitted values (NaN), an infinite loss.
+    empty = Point(
+        theta0, jnp.full(n, inf), jnp.zeros((n, p), dtype), jnp.full(n, jnp.nan, dtype), jnp.zeros(n, bool)
+    )
 
     def cond(carry):
         k, _, _, _, done = carry
@@ -175,6 +192,21 @@ def _check(fit, friction, data):
     codes = np.asarray(data.quantity)
     if np.any((codes < 0) | (codes >= len(QUANTITIES))):
         raise ValueError(f"`data.quantity` must index {QUANTITIES}")
+
+
+def prepare(model, friction, contact, data, fit, solver_options):
+    """The checked inputs of a fit, in float64 where it is enabled: (the `ObliqueProblem`, θ0, the
+    names of θ, the normal model's `Family` or None)."""
+    _check(fit, friction, data)
+    dtype = jnp.result_type(float)
+    model, friction, contact, data = cast((model, friction, contact, data), dtype)
+    data = eqx.tree_at(lambda d: d.quantity, data, jnp.asarray(data.quantity, jnp.int32))
+    theta0, names, family = _start(fit, model, friction, contact, dtype)
+    options = SolverOptions(**solver_options).traced(dtype)
+    bodies = Bodies(radius_a=contact.radius, mass_a=contact.mass)
+    traced, variant = traced_variant(friction)  # one compile for the four Mindlin variants
+    problem = ObliqueProblem(fit, model, traced, contact, bodies, data, options, variant)
+    return problem, theta0, names, family
 
 
 def calibrate_oblique(
@@ -214,18 +246,10 @@ def calibrate_oblique(
     parameters with their covariance and standard errors (scaled by the residual variance, as
     scipy's `curve_fit` does by default), the fitted values and residuals.
     """
-    fit = tuple(fit)
-    _check(fit, friction, data)
     if not isinstance(steps, int) or steps < 1:
         raise ValueError(f"`steps` must be a positive integer, got {steps!r}")
-    dtype = jnp.result_type(float)
-    model, friction, contact, data = cast((model, friction, contact, data), dtype)
-    data = eqx.tree_at(lambda d: d.quantity, data, jnp.asarray(data.quantity, jnp.int32))
-    theta0, names = _start(fit, model, friction, contact, dtype)
-    options = SolverOptions(**solver_options).traced(dtype)
-    bodies = Bodies(radius_a=contact.radius, mass_a=contact.mass)
-    traced, variant = traced_variant(friction)  # one compile for the four Mindlin variants
-    problem = _Problem(fit, model, traced, contact, bodies, data, options, variant)
+    problem, theta0, names, family = prepare(model, friction, contact, data, tuple(fit), solver_options)
+    fit, dtype = problem.fit, theta0.dtype
     k, best, done = _fit(problem, theta0, jnp.asarray(steps), jnp.asarray(tol, dtype))
     p = theta0.shape[0]
     dof = best.residuals.shape[0] - p
@@ -234,6 +258,13 @@ def calibrate_oblique(
     identifiable = eigenvalues[0] > 1e3 * jnp.finfo(dtype).eps * eigenvalues[-1]
     variance = jnp.sum(best.residuals**2) / max(dof, 1) if dof > 0 else jnp.inf
     covariance = jnp.where(identifiable, variance * jnp.linalg.inv(hessian), jnp.inf)
+    exhausted = ~jnp.all(jnp.isfinite(best.fitted))
+    finite = jnp.isfinite(jnp.sum(best.residuals**2)) & jnp.all(jnp.isfinite(best.theta))
+    # The normal model's θ follows μ's and the stiffness's (those two are logs: always valid).
+    invalid = jnp.zeros((), bool) if family is None else ~family.valid(best.theta[len(fit) - 1 :])
+    status = jnp.select([exhausted, ~finite, invalid, ~done, ~jnp.all(best.separated)], [6, 2, 4, 1, 3], 0)
+    # No residual where a solve gave no value (the loop keeps them infinite, never accepted).
+    residuals = jnp.where(jnp.isfinite(best.fitted), best.residuals, jnp.nan)
     fitted_model, fitted_friction = problem.unpack(best.theta)
     fitted_friction = dataclasses.replace(fitted_friction, tangential=friction.tangential)
     return ObliqueCalibration(
@@ -245,9 +276,9 @@ def calibrate_oblique(
         standard_errors=jnp.sqrt(jnp.diagonal(covariance)),
         data=data,
         fitted=best.fitted,
-        residuals=best.residuals,
-        rms=jnp.sqrt(jnp.mean(best.residuals**2)),
-        converged=done,
+        residuals=residuals,
+        rms=jnp.sqrt(jnp.mean(residuals**2)),
+        status=status,
         num_steps=k,
         separated=jnp.all(best.separated),
     )

@@ -108,11 +108,12 @@ def _describe(names, bounds, log_density) -> str:
     return text + (", times the user's log-density" if log_density is not None else "")
 
 
-def make_prior(names: tuple[str, ...], prior) -> Prior:
+def make_prior(names: tuple[str, ...], prior, defaults=None) -> Prior:
     """The `Prior` that `posterior`'s `prior` argument asks for: `None` (flat over the physical
     range), a `Prior`, a mapping `{name: (low, high)}` (bounds replacing the defaults), or a
-    log-density function of θ (within the default bounds)."""
-    bounds = default_bounds(names)
+    log-density function of θ (within the default bounds). `defaults`: the default bounds,
+    (params, 2), where not `default_bounds(names)`."""
+    bounds = default_bounds(names) if defaults is None else np.array(defaults, float)
     if prior is None:
         return Prior(names, bounds)
     if isinstance(prior, Prior):

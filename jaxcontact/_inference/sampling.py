@@ -8,19 +8,13 @@ The prior is flat inside bounds (`priors.Prior`); the sampler moves in unconstra
 given, one noise scale for all points is sampled as well, with a half-normal prior of scale
 `NOISE_SCALE`.
 
-Why blackjax: its samplers are pure functions of a log density, so that the whole chain (warm-up and
-draws, for many chains and many datasets at once) is one `vmap`ped, jit-compiled JAX function of
-arrays, which jaxcontact's compiled-executable cache keeps between processes. numpyro would need the
-model restated in its modelling language, around the same JAX function.
+The sampler itself (blackjax's NUTS, over many chains of many datasets) is `nuts`.
 """
 
 from collections.abc import Callable, Sequence
-import math
-import sys
 import time
 
 import equinox as eqx
-import jax
 import jax.numpy as jnp
 from jaxtyping import Array, ArrayLike
 import numpy as np
@@ -34,11 +28,9 @@ from .._util.compiled import compiled
 from .._util.validation import check_restitution_data
 from .calibrate import calibrate_batch
 from .fitting import Family, free_parameters, model_restitution
+from .nuts import AbstractTarget, check_settings, diagnostics, report, run_draws, run_warmup
 from .posterior import Posterior
 from .priors import make_prior, NOISE_SCALE, Prior
-
-# The draws are taken in this many pieces, so that progress can be shown between them.
-PIECES = 10
 
 
 class _Data(eqx.Module):
@@ -53,7 +45,7 @@ class _Data(eqx.Module):
     mask: Array
 
 
-class _Shared(eqx.Module):
+class _Shared(AbstractTarget):
     """What every dataset's log density shares: the prior, the solver options, the master table
     (`None` on the ODE path), and whether σ is sampled."""
 
@@ -62,90 +54,34 @@ class _Shared(eqx.Module):
     table: MasterTable | None
     infer_noise: bool = eqx.field(static=True)
 
+    def log_density(self, u, data: _Data):
+        """The log posterior density (up to a constant) of one dataset at unconstrained
+        coordinates u; -inf where it is not finite or, on the master path, where a point leaves
+        the table's range."""
+        p = len(self.prior.names)
+        theta, log_jacobian = self.prior.constrain(u[:p])
+        _, family = Family.encode(data.model, data.contact, u.dtype)
+        restitution = model_restitution(family, data.contact, self.options, self.table)
+        e, inside = restitution(theta, data.v0)
+        if self.infer_noise:
+            sigma = jnp.broadcast_to(jnp.exp(u[p]), data.v0.shape)
+            # The half-normal prior on σ, and the log-Jacobian of σ = exp(u_p).
+            log_jacobian = log_jacobian + u[p] - 0.5 * (jnp.exp(u[p]) / NOISE_SCALE) ** 2
+        else:
+            sigma = data.sigma
+        r = (e - data.restitution) / sigma
+        total = jnp.sum(jnp.where(data.mask, -0.5 * r**2 - jnp.log(sigma), 0.0))
+        total = total + log_jacobian + self.prior.log_prior(theta)
+        if self.table is not None:
+            total = jnp.where(jnp.all((inside > 0.5) | ~data.mask), total, -jnp.inf)
+        return jnp.where(jnp.isfinite(total), total, -jnp.inf)
 
-def log_density(u, data: _Data, shared: _Shared):
-    """The log posterior density (up to a constant) of one dataset at unconstrained coordinates u;
-    -inf where it is not finite or, on the master path, where a point leaves the table's range."""
-    p = len(shared.prior.names)
-    theta, log_jacobian = shared.prior.constrain(u[:p])
-    _, family = Family.encode(data.model, data.contact, u.dtype)
-    restitution = model_restitution(family, data.contact, shared.options, shared.table)
-    e, inside = restitution(theta, data.v0)
-    if shared.infer_noise:
-        sigma = jnp.broadcast_to(jnp.exp(u[p]), data.v0.shape)
-        # The half-normal prior on σ, and the log-Jacobian of σ = exp(u_p).
-        log_jacobian = log_jacobian + u[p] - 0.5 * (jnp.exp(u[p]) / NOISE_SCALE) ** 2
-    else:
-        sigma = data.sigma
-    r = (e - data.restitution) / sigma
-    total = jnp.sum(jnp.where(data.mask, -0.5 * r**2 - jnp.log(sigma), 0.0))
-    total = total + log_jacobian + shared.prior.log_prior(theta)
-    if shared.table is not None:
-        total = jnp.where(jnp.all((inside > 0.5) | ~data.mask), total, -jnp.inf)
-    return jnp.where(jnp.isfinite(total), total, -jnp.inf)
-
-
-def _warmup(seed, u0, data: _Data, shared: _Shared, num_warmup: int):
-    """Stan's window adaptation (step size and a dense mass matrix) of every chain of every
-    dataset: (NUTS states, parameters, gradient evaluations), each with leading axes (dataset, chain)."""
-    import blackjax
-    from blackjax.adaptation.base import get_filter_adapt_info_fn
-
-    datasets, chains = u0.shape[:2]
-    keys = jax.random.split(jax.random.PRNGKey(seed), datasets * chains).reshape(datasets, chains, -1)
-    info_fn = get_filter_adapt_info_fn(info_keys={"num_integration_steps"})
-
-    def one(key, u, d):
-        adaptation = blackjax.window_adaptation(
-            blackjax.nuts,
-            lambda x: log_density(x, d, shared),
-            is_mass_matrix_diagonal=False,
-            adaptation_info_fn=info_fn,
-        )
-        (state, parameters), info = adaptation.run(key, u, num_warmup)
-        return state, parameters, jnp.sum(info.info.num_integration_steps)
-
-    inner = jax.vmap(one, in_axes=(0, 0, None))
-    return jax.vmap(inner)(keys, u0, data)
-
-
-def _draws(seed, piece, states, parameters, data: _Data, shared: _Shared, length: int):
-    """`length` NUTS transitions of every chain from `states`: (new states, θ draws, σ draws (NaN
-    where σ is given), divergent flags, acceptance rates, gradient evaluations)."""
-    import blackjax
-
-    datasets, chains = states.position.shape[:2]
-    key = jax.random.fold_in(jax.random.PRNGKey(seed), piece + 1)
-    keys = jax.random.split(key, datasets * chains * length).reshape(datasets, chains, length, -1)
-    p = len(shared.prior.names)
-
-    def one(keys, state, parameters, d):
-        kernel = blackjax.nuts(lambda x: log_density(x, d, shared), **parameters)
-
-        def step(state, key):
-            state, info = kernel.step(key, state)
-            theta, _ = shared.prior.constrain(state.position[:p])
-            sigma = jnp.exp(state.position[p]) if shared.infer_noise else jnp.full((), jnp.nan, theta.dtype)
-            out = (theta, sigma, info.is_divergent, info.acceptance_rate, info.num_integration_steps)
-            return state, out
-
-        return jax.lax.scan(step, state, keys)
-
-    inner = jax.vmap(one, in_axes=(0, 0, 0, None))
-    return jax.vmap(inner)(keys, states, parameters, data)
-
-
-def _diagnostics(values):
-    """(R-hat, bulk ESS) of each quantity of each dataset: rank-normalised split R-hat and the
-    bulk effective sample size (Vehtari et al. 2021), from draws (dataset, chain, sample, quantity)."""
-    from blackjax.diagnostics import ess_bulk, rhat
-
-    return jax.vmap(rhat)(values), jax.vmap(ess_bulk)(values)
-
-
-def _report(progress, text: str) -> None:
-    if progress is True:
-        print(f"posterior: {text}", file=sys.stderr, flush=True)
+    def record(self, u):
+        """(θ, σ; NaN where σ is given)."""
+        p = len(self.prior.names)
+        theta, _ = self.prior.constrain(u[:p])
+        sigma = jnp.exp(u[p]) if self.infer_noise else jnp.full((), jnp.nan, theta.dtype)
+        return theta, sigma
 
 
 def _choose_method(method, model) -> str:
@@ -196,13 +132,6 @@ def _check_data(v0, restitution, sigma, i: int):
     return v, e, s
 
 
-def _check_integers(**checks) -> None:
-    """`ValueError` for each `name=(value, least, why)` whose value is not an integer ≥ least."""
-    for name, (value, least, why) in checks.items():
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
-            raise ValueError(f"`{name}` must be an integer ≥ {least}{why}, got {value!r}")
-
-
 def posterior_batch(
     models: AbstractForceModel | Sequence[AbstractForceModel],
     contacts: Contact | Sequence[Contact],
@@ -227,16 +156,7 @@ def posterior_batch(
 
     A [`Posterior`][] whose fields carry a leading axis of the number of datasets.
     """
-    _check_integers(
-        num_chains=(num_chains, 2, " (R-hat needs it)"),
-        num_samples=(num_samples, 10, " (R-hat needs it)"),
-        num_warmup=(num_warmup, 20, ""),
-        seed=(seed, 0, ""),
-    )
-    if seed >= 2**31:
-        raise ValueError(f"`seed` must be below 2^31, got {seed!r}")
-    if not (progress in (True, False, None) or callable(progress)):
-        raise TypeError("`progress` must be True, False, None or a function (done, total)")
+    check_settings(num_chains, num_samples, num_warmup, seed, progress)
     v0, restitution = list(v0), list(restitution)
     count = len(v0)
     sigmas = _sigmas(sigma, count)
@@ -262,19 +182,19 @@ def posterior_batch(
         ode_check=False,  # (only the start is needed: no ODE re-check of the master fit)
         **solver_options,
     )
-    _report(progress, f"started from the least-squares fit ({time.perf_counter() - start:.1f} s)")
+    report(progress, f"started from the least-squares fit ({time.perf_counter() - start:.1f} s)")
     dtype = calibration.params.dtype
     data = _stack_data(calibration, checked, dtype)
     options = SolverOptions(**solver_options).traced(dtype)
     table = table_for(models[0]) if method == "master" else None
     shared = _Shared(cast(the_prior, dtype), options, table, infer_noise)
     u0 = _initial_points(calibration, the_prior, infer_noise, num_chains, seed)
-    states, parameters, warmup_steps = _run_warmup(seed, u0, data, shared, num_warmup, progress, num_chains)
-    draws, sigma_draws, divergent, acceptance, steps = _run_draws(
-        seed, states, parameters, data, shared, num_samples, progress
+    states, parameters, warmup_steps = run_warmup("posterior", seed, u0, shared, data, num_warmup, progress)
+    draws, sigma_draws, divergent, acceptance, steps = run_draws(
+        "posterior", seed, states, parameters, shared, data, num_samples, progress
     )
     values = draws if not infer_noise else np.concatenate([draws, sigma_draws[..., None]], axis=-1)
-    rhat, ess = compiled("posterior_diagnostics", _diagnostics, (as_array(values),))
+    rhat, ess = compiled("posterior_diagnostics", diagnostics, (as_array(values),))
     return Posterior(
         model=calibration.model,
         contact=calibration.contact,
@@ -334,46 +254,6 @@ def _initial_points(calibration, prior: Prior, infer_noise: bool, num_chains: in
         noise = np.log(rms)[:, None] + 0.1 * rng.standard_normal((theta.shape[0], num_chains))
         points = np.concatenate([points, noise[..., None]], axis=-1)
     return as_array(points, calibration.params.dtype)
-
-
-def _run_warmup(seed, u0, data, shared, num_warmup, progress, num_chains):
-    datasets = u0.shape[0]
-    what = f"{num_chains} chains" + (f" × {datasets} datasets" if datasets > 1 else "")
-    _report(progress, f"warm-up, {what} × {num_warmup} steps (the first call compiles, minutes)")
-    start = time.perf_counter()
-    args = (as_array(seed, jnp.int32), u0, data, shared, num_warmup)
-    states, parameters, steps = compiled("posterior_warmup", _warmup, args)
-    jax.block_until_ready(states)
-    _report(progress, f"warm-up done in {time.perf_counter() - start:.1f} s")
-    return states, parameters, np.asarray(steps)
-
-
-def _run_draws(seed, states, parameters, data, shared, num_samples, progress):
-    """The draws, in `PIECES` pieces (progress between them), trimmed to `num_samples`."""
-    length = math.ceil(num_samples / PIECES)
-    pieces = []
-    start = time.perf_counter()
-    for piece in range(math.ceil(num_samples / length)):
-        args = (
-            as_array(seed, jnp.int32),
-            as_array(piece, jnp.int32),
-            states,
-            parameters,
-            data,
-            shared,
-            length,
-        )
-        states, out = compiled("posterior_draws", _draws, args)
-        pieces.append([np.asarray(x) for x in out])
-        done = min((piece + 1) * length, num_samples)
-        if callable(progress):
-            progress(done, num_samples)
-        elif progress:
-            _report(progress, f"draws {done}/{num_samples} ({time.perf_counter() - start:.1f} s)")
-    theta, sigma, divergent, acceptance, steps = (
-        np.concatenate(x, axis=2)[:, :, :num_samples] for x in zip(*pieces, strict=True)
-    )
-    return theta, sigma, divergent, acceptance, steps
 
 
 def posterior(
