@@ -130,3 +130,4 @@ nav:
       - notebooks/posterior.ipynb
       - notebooks/model_comparison.ipynb
       - notebooks/ml_pipeline.ipynb
+      - notebooks/oblique_friction.ipynb
