@@ -2,7 +2,7 @@
 by others) on Chung & Ooi's test 4 contact (Tsuji, e = 0.98; `mindlin_rescale/force`), in one
 process with jaxcontact's cache off:
 
-- the notebook's settings, 8 chains × 100 draws after 100 warm-up steps: the first call (it
+- the notebook's settings, 4 chains × 100 draws after 100 warm-up steps: the first call (it
   compiles) and a second (new seed), and the seconds per NUTS step of all chains;
 - the defaults, 4 chains × 1000 draws after 1000 warm-up steps, once compiled.
 
@@ -66,9 +66,9 @@ def main():
     log = Log(__file__)
     log.machine()
     log.say("jc.posterior_oblique, Kharaz et al. (24 points), fit (μ, k_t), mindlin_rescale/force:")
-    notebook = dict(num_chains=8, num_samples=100, num_warmup=100)
-    _run(log, "8 × 100 after 100: first call", 0, **notebook)
-    _run(log, "8 × 100 after 100: compiled", 1, **notebook)
+    notebook = dict(num_chains=4, num_samples=100, num_warmup=100)
+    _run(log, "4 × 100 after 100: first call", 0, **notebook)
+    _run(log, "4 × 100 after 100: compiled", 1, **notebook)
     if "--no-defaults" not in sys.argv:
         defaults = dict(num_chains=4, num_samples=1000, num_warmup=1000)
         _run(log, "4 × 1000 after 1000: first call", 0, **defaults)
