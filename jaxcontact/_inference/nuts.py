@@ -167,15 +167,8 @@ def sample_piecewise(
                 report(progress, f"warm-up done in {time.perf_counter() - start:.1f} s", what)
         else:
             kept.append(out[1:])
-            done = min((piece + 1 - warm) * PIECE, num_samples)
-            if callable(progress):
-                progress(done, num_samples)
-            elif progress:
-                report(progress, f"draws {done}/{num_samples} ({time.perf_counter() - start:.1f} s)", what)
-    theta, noise, divergent, acceptance, steps = (
-        np.concatenate(x, axis=2)[:, :, :num_samples] for x in zip(*kept, strict=True)
-    )
-    return (theta, noise, divergent, acceptance, steps), warmup_steps, step
+            _drawn(progress, min((piece + 1 - warm) * PIECE, num_samples), num_samples, start, what)
+    return _joined(kept, num_samples), warmup_steps, step
 
 
 def diagnostics(values):
@@ -190,6 +183,20 @@ def report(progress, text: str, what: str = "posterior") -> None:
     """`text` on stderr, prefixed `what:`, where `progress` is True."""
     if progress is True:
         print(f"{what}: {text}", file=sys.stderr, flush=True)
+
+
+def _drawn(progress, done: int, total: int, start: float, what: str) -> None:
+    """Progress after a piece of draws: `progress(done, total)` where it is a function, else a line."""
+    if callable(progress):
+        progress(done, total)
+    elif progress:
+        report(progress, f"draws {done}/{total} ({time.perf_counter() - start:.1f} s)", what)
+
+
+def _joined(pieces, num_samples: int):
+    """The pieces' (θ, noise, divergent, acceptance, gradient evaluations), each joined along the
+    sample axis (2) and trimmed to `num_samples`."""
+    return tuple(np.concatenate(x, axis=2)[:, :, :num_samples] for x in zip(*pieces, strict=True))
 
 
 def run_warmup(name: str, seed, u0, target, data, num_warmup: int, progress, what: str = "posterior"):
@@ -220,15 +227,8 @@ def run_draws(
         args = (*seeds, states, parameters, target, data, length)
         states, out = compiled(name + "_draws", draws, args)
         pieces.append([np.asarray(x) for x in out])
-        done = min((piece + 1) * length, num_samples)
-        if callable(progress):
-            progress(done, num_samples)
-        elif progress:
-            report(progress, f"draws {done}/{num_samples} ({time.perf_counter() - start:.1f} s)", what)
-    theta, noise, divergent, acceptance, steps = (
-        np.concatenate(x, axis=2)[:, :, :num_samples] for x in zip(*pieces, strict=True)
-    )
-    return theta, noise, divergent, acceptance, steps
+        _drawn(progress, min((piece + 1) * length, num_samples), num_samples, start, what)
+    return _joined(pieces, num_samples)
 
 
 def check_settings(num_chains, num_samples, num_warmup, seed, progress: bool | Callable) -> None:
