@@ -24,6 +24,8 @@ from .optimizers import LevenbergMarquardt, Point
 
 # What `calibrate_oblique` can fit, by name: μ, the tangential stiffness, the normal damping.
 FITTABLE = ("mu", "stiffness", "damping")
+# `calibrate_oblique`'s defaults: the budget of model evaluations, the relative step tolerance.
+STEPS, TOL = 50, 1e-8
 
 
 class ObliqueCalibration(eqx.Module):
@@ -216,8 +218,8 @@ def calibrate_oblique(
     data: ObliqueMeasurements,
     *,
     fit: tuple[str, ...] = ("mu",),
-    steps: int = 50,
-    tol: float = 1e-8,
+    steps: int = STEPS,
+    tol: float = TOL,
     **solver_options,
 ) -> ObliqueCalibration:
     """Fit friction to measured oblique impacts of a sphere on a wall, by Levenberg-Marquardt on
@@ -236,8 +238,9 @@ def calibrate_oblique(
     - `fit`: what to fit, some of `"mu"`, `"stiffness"` and `"damping"` (the normal model's
         damping parameters, as [`calibrate`][jaxcontact.calibrate] fits them). Each is fitted as
         its logarithm. Fit only what the data determine: `standard_errors` says where they do not.
-    - `steps`: the budget of model evaluations.
-    - `tol`: the fit stops, converged, when the Gauss-Newton step is below `tol·(1 + max|θ|)`.
+    - `steps`: the budget of model evaluations (default 50).
+    - `tol`: the fit stops, converged, when the Gauss-Newton step is below `tol·(1 + max|θ|)`
+        (default 1e-8).
     - `**solver_options`: fields of [`SolverOptions`][jaxcontact.SolverOptions].
 
     **Returns:**
@@ -248,7 +251,12 @@ def calibrate_oblique(
     """
     if not isinstance(steps, int) or steps < 1:
         raise ValueError(f"`steps` must be a positive integer, got {steps!r}")
-    problem, theta0, names, family = prepare(model, friction, contact, data, tuple(fit), solver_options)
+    prepared = prepare(model, friction, contact, data, tuple(fit), solver_options)
+    return fit_prepared(*prepared, friction.tangential, steps, tol)
+
+
+def fit_prepared(problem: ObliqueProblem, theta0, names, family, tangential: str, steps: int, tol: float):
+    """`calibrate_oblique` of what `prepare` returned, for the friction variant `tangential`."""
     fit, dtype = problem.fit, theta0.dtype
     k, best, done = _fit(problem, theta0, jnp.asarray(steps), jnp.asarray(tol, dtype))
     p = theta0.shape[0]
@@ -266,7 +274,7 @@ def calibrate_oblique(
     # No residual where a solve gave no value (the loop keeps them infinite, never accepted).
     residuals = jnp.where(jnp.isfinite(best.fitted), best.residuals, jnp.nan)
     fitted_model, fitted_friction = problem.unpack(best.theta)
-    fitted_friction = dataclasses.replace(fitted_friction, tangential=friction.tangential)
+    fitted_friction = dataclasses.replace(fitted_friction, tangential=tangential)
     return ObliqueCalibration(
         model=fitted_model,
         friction=fitted_friction,
@@ -274,7 +282,7 @@ def calibrate_oblique(
         params=best.theta,
         covariance=covariance,
         standard_errors=jnp.sqrt(jnp.diagonal(covariance)),
-        data=data,
+        data=problem.data,
         fitted=best.fitted,
         residuals=residuals,
         rms=jnp.sqrt(jnp.mean(residuals**2)),

@@ -24,7 +24,7 @@ from .._physics.models import AbstractForceModel
 from .._util.arrays import as_array
 from .._util.compiled import compiled
 from .nuts import AbstractTarget, check_settings, diagnostics, report, sample_piecewise
-from .oblique import calibrate_oblique, ObliqueCalibration, ObliqueProblem, prepare
+from .oblique import fit_prepared, ObliqueCalibration, ObliqueProblem, prepare, STEPS, TOL
 from .posterior import RHAT_LIMIT
 from .priors import INDEX_RANGE, make_prior, Prior
 
@@ -301,9 +301,9 @@ def posterior_oblique(
     check_settings(num_chains, num_samples, num_warmup, seed, progress)
     if not isinstance(scale_sigma, bool):
         raise TypeError(f"`scale_sigma` must be True or False, got {scale_sigma!r}")
-    problem, theta0, names, _ = prepare(model, friction, contact, data, tuple(fit), solver_options)
+    problem, theta0, names, family = prepare(model, friction, contact, data, tuple(fit), solver_options)
     the_prior = make_prior(names, prior, _default_bounds(names, theta0))
-    calibration = calibrate_oblique(model, friction, contact, data, fit=fit, **solver_options)
+    calibration = fit_prepared(problem, theta0, names, family, friction.tangential, STEPS, TOL)
     if int(calibration.status) not in (0, 1):
         raise ValueError(f"the least-squares start failed: {calibration.reason}")
     what = "posterior_oblique"
