@@ -41,6 +41,7 @@ from chung_ooi_cases import (  # noqa: E402
     STEEL,
     tsuji,
 )
+from mbf_reference import chung_ooi_psi2, simulate  # noqa: E402
 
 FIGURES = ROOT / "docs" / "figures"
 TANGENTIAL = ("mindlin", "mindlin/force", "mindlin_rescale", "mindlin_rescale/force", "linear_history")
@@ -309,13 +310,50 @@ def test_5_and_6(log: Log) -> None:
         f"Ψ₁ − 7 where it slides | "
         f"6 speeds, mindlin | {d_lim:.1e} | {np.max(np.abs(lam_psi2 - core_psi2)) * 0.3:.1e} |"
     )
-    axes[0].plot(psi1, psi2, color=OURS, label="ours")
+    thornton = jc.collide_oblique(
+        tsuji(),
+        jc.Friction(mu=0.3, stiffness=8 * star(ball)[1], tangential="mindlin_rescale/force"),
+        contact,
+        5.0,
+        vt,
+        rtol=1e-10,
+    )
+    thornton_psi2 = np.asarray(thornton.slip_velocity) / (np.asarray(thornton.normal.restitution) * 5.0) / 0.3
+    e_star, g_star, _, m_star = star(ball)
+    mbf = simulate(STEEL.radius, m_star, e_star, g_star, 0.3, 5.0, vt)
+    mbf_psi2 = chung_ooi_psi2(mbf.slip_velocity, 5.0, 0.3)
+    partial = mbf.gross_slip_fraction < 1
+    log.say(
+        "| test 5 against Maw, Barber & Fawcett (partial slip, tests/mbf_reference.py) | "
+        f"largest |ΔΨ₂| where MBF's contact is not in gross slip: mindlin "
+        f"{np.max(np.abs(psi2 - mbf_psi2)[partial]):.3f}, mindlin_rescale/force "
+        f"{np.max(np.abs(thornton_psi2 - mbf_psi2)[partial]):.3f} | where it slides throughout: "
+        f"{np.max(np.abs(psi2 - mbf_psi2)[~partial]):.1e} | | | |"
+    )
+    axes[0].plot(psi1, psi2, color=OURS, label="ours (mindlin)")
+    axes[0].plot(psi1, thornton_psi2, "-.", color=OURS, label="ours (mindlin_rescale/force)")
+    axes[0].plot(psi1, mbf_psi2, ":", color=LIMIT, lw=2, label="Maw, Barber & Fawcett (partial slip)")
     axes[0].plot(psi1, psi1 - 7, "--", color=LIMIT, label="sliding limit Ψ₁ − 7")
     axes[0].plot(pick / 1.5, lam_psi2, "x", color=LAMMPS, ms=8, label="LAMMPS (granular)")
     axes[0].set(
         xlabel="Ψ₁ = vt/(μ·vn)", ylabel="Ψ₂ = vs_end/(μ·e·vn)", title="test 5: rebound angle, normalised"
     )
-    axes[1].plot(psi1, spin, color=OURS, label="ours")
+    axes[1].plot(psi1, spin, color=OURS, label="ours (mindlin)")
+    axes[1].plot(
+        psi1,
+        -STEEL.radius * np.asarray(thornton.spin) / 1.5,
+        "-.",
+        color=OURS,
+        label="ours (mindlin_rescale/force)",
+    )
+    axes[1].plot(
+        psi1,
+        -STEEL.radius * mbf.omega / 1.5,
+        ":",
+        color=LIMIT,
+        lw=2,
+        label="Maw, Barber & Fawcett (partial slip)",
+    )
     axes[1].axhline(5.0, ls="--", color=LIMIT, label="sliding limit 5")
     axes[1].plot(
         pick / 1.5, -STEEL.radius * lam["spin"] / 1.5, "x", color=LAMMPS, ms=8, label="LAMMPS (granular)"

@@ -32,6 +32,8 @@ from chung_ooi_cases import (
     tsuji,
     VT_5,
 )
+import jax.numpy as jnp
+from mbf_reference import chung_ooi_psi1, chung_ooi_psi2, simulate
 import numpy as np
 from oblique_reference import oblique_reference
 import pytest
@@ -224,6 +226,37 @@ def test_5_normalised_angles():
     spin = -STEEL.radius * np.asarray(out.spin) / (mu * vn)
     np.testing.assert_allclose(spin[slid], (2.5 * (1 + e))[slid], rtol=1e-6)
     assert np.sum(slid) >= 3
+
+
+@pytest.mark.parametrize("variant", ["mindlin", "mindlin_rescale/force"])
+def test_5_against_maw_barber_fawcett(variant):
+    """Test 5 against Maw, Barber & Fawcett's elastic impact with the Cattaneo-Mindlin traction's
+    partial slip (tests/mbf_reference.py: an independent MDR solve, itself checked against
+    closed forms in tests/test_mbf_reference.py), for the scripts' `mindlin` spring and Thornton's
+    consistent unloading. They are different models of the contact, a spring on its mean
+    displacement against a traction that slips from the rim inwards, and agree only where both
+    slide throughout: there to 1e-6 in Ψ₂ and the spin. In partial slip MBF's features hold:
+    Ψ₂ > 0 at small Ψ₁ (here ≤ 0.6), the contact point's slip reversed (Ψ₂ < 0) where MBF's
+    Ψ₂ < -0.6, and the deepest reversal at Ψ₁ from 3.5 to 5.5 (MBF's at 4). The gap between
+    them is a result, on the Benchmarks page (docs/contact-benchmarks.md)."""
+    sphere, plane = rigid_plane(STEEL)
+    e_star, g_star, _, m_star = star(sphere)
+    vn, mu = 5.0, 0.3
+    fr = jc.Friction(mu=jnp.asarray(mu), stiffness=jnp.asarray(8 * g_star), tangential=variant)
+    out = jc.collide_oblique(tsuji(), fr, jc.Contact.sphere_wall(sphere, plane), vn, VT_5, rtol=1e-12)
+    mbf = simulate(STEEL.radius, m_star, e_star, g_star, mu, vn, VT_5)
+    psi_1 = chung_ooi_psi1(VT_5, vn, mu)
+    ours = np.asarray(out.slip_velocity) / (np.asarray(out.normal.restitution) * vn) / mu
+    theirs = chung_ooi_psi2(mbf.slip_velocity, vn, mu)
+    both = (mbf.gross_slip_fraction == 1) & (np.asarray(out.stick_time) == 0)
+    assert np.sum(both) >= 4
+    np.testing.assert_allclose(ours[both], theirs[both], rtol=1e-6)
+    np.testing.assert_allclose(np.asarray(out.spin)[both], mbf.omega[both], rtol=1e-6)
+    assert np.all(ours[psi_1 <= 0.6] > 0) and np.all(theirs[psi_1 <= 0.6] > 0)
+    reversed_ = theirs < -0.6
+    assert np.sum(reversed_) >= 5 and np.all(ours[reversed_] < 0)
+    for psi_2 in (ours, theirs):
+        assert 3.5 <= psi_1[np.argmin(psi_2)] <= 5.5
 
 
 @pytest.mark.parametrize("e", [0.5, 1.0])

@@ -36,7 +36,7 @@ from .phases import (
     PhaseEnds,
 )
 from .problem import ScaledCollision
-from .segment import error_norm, integrate_segment, SegmentEnd
+from .segment import batched_like, error_norm, integrate_segment, SegmentEnd
 from .tangential import Mode, NORMAL_PARAMETERS, ScaledOblique, TANGENTIAL_PARAMETERS
 
 PARAMETERS = NORMAL_PARAMETERS + TANGENTIAL_PARAMETERS
@@ -59,20 +59,19 @@ class ScaledObliqueCollision(eqx.Module):
     transitions: Int[Array, ""]
 
 
-def _condition_functions(problem: ScaledOblique, mode: Mode, slack, held=False):
-    """The four float event conditions of a segment, functions of (s, y): the normal phase's two
-    and the mode's two tangential ones, each positive where the segment may go on and falling to
-    0 at its event. With `held`, the tangential ones are held at 1 (see `_held`)."""
+def _condition_values(problem: ScaledOblique, mode: Mode, slack, held=False):
+    """The four float event conditions of a segment as one function of (s, y), returning them
+    stacked: the normal phase's two and the mode's two tangential ones, each positive where the
+    segment may go on and falling to 0 at its event (the tangential ones computed together, once).
+    With `held`, the tangential ones are held at 1 (see `_held`)."""
     default = jnp.result_type(float)
     normal_one, normal_two = phase_conditions(problem.normal, mode.phase, slack)
 
-    def tangential(i):
-        def g(s, y):
-            return jnp.where(held, 1.0, problem.conditions(y, mode)[i]).astype(default)
+    def values(s, y):
+        tangential = jnp.where(held, 1.0, jnp.stack(problem.conditions(y, mode))).astype(default)
+        return jnp.concatenate([jnp.stack([normal_one(s, y), normal_two(s, y)]), tangential])
 
-        return g
-
-    return (normal_one, normal_two, tangential(0), tangential(1))
+    return values
 
 
 def _held(problem: ScaledOblique, phase, y, slack):
@@ -85,15 +84,15 @@ def _held(problem: ScaledOblique, phase, y, slack):
     return (phase >= 2) & (problem.normal.overlap(y[1]) < slack)
 
 
-def _earliest(conditions, s_start):
-    """One condition that falls to 0 at the earliest root of any of `conditions` in a step (their
-    minimum): diffrax ends a step at the first condition listed that changed sign in it, not at
-    the earliest, and two transitions can fall in one step (a slip just before the force turns
-    attractive). Taken as positive at the segment's start, where some of them are 0 by
+def _earliest(values, s_start):
+    """One condition that falls to 0 at the earliest root of any of the conditions `values` in a
+    step (their minimum): diffrax ends a step at the first condition listed that changed sign in
+    it, not at the earliest, and two transitions can fall in one step (a slip just before the
+    force turns attractive). Taken as positive at the segment's start, where some of them are 0 by
     construction and rise (the force rate and the tangential ones at first touch; the new mode's
     at a transition): a minimum of 0 there would keep diffrax from seeing the first step's
     crossings."""
-    return lambda s, y: jnp.where(s == s_start, 1.0, jnp.min(jnp.stack([g(s, y) for g in conditions])))
+    return lambda s, y: jnp.where(s == s_start, 1.0, jnp.min(values(s, y)))
 
 
 class _Sensitivities(eqx.Module):
@@ -117,19 +116,18 @@ class _Sensitivities(eqx.Module):
 
         return field
 
-    def at_event(self, conditions_of, which, s, y, S, mode):
-        """(S + f·ds*/dp, ds*/dp) at the event that `which` marks: the total derivative of the
-        state there and of the event's s (see `phases._Sensitivities.at_event`)."""
+    def at_event(self, values_of, which, s, y, S, mode):
+        """(S + f·ds*/dp, ds*/dp) at the event that `which` marks among the conditions
+        `values_of(problem)` (one function of (s, y) returning them stacked): the total derivative
+        of the state there and of the event's s (see `phases._Sensitivities.at_event`)."""
         f = self.problem.field(s, y, mode)
         zero = jnp.zeros_like(s)
-        num, den = 0.0, 0.0
         eye = jnp.eye(len(self.names), dtype=self.p.dtype)
-        for i, marked in enumerate(which):
-            g = lambda s, y, p, i=i: conditions_of(self.rebuild(p))[i](s, y)  # noqa: E731
-            linear = lambda *t, g=g: jax.jvp(g, (s, y, self.p), t)[1]  # noqa: E731
-            across = jax.vmap(lambda Sj, ej, linear=linear: linear(zero, Sj, ej), in_axes=(1, 0))(S, eye)
-            num = num + jnp.where(marked, across, 0.0)
-            den = den + jnp.where(marked, linear(jnp.ones_like(s), f, jnp.zeros_like(self.p)), 0.0)
+        g = lambda s, y, p: values_of(self.rebuild(p))(s, y)  # noqa: E731
+        linear = lambda *t: jax.jvp(g, (s, y, self.p), t)[1]  # noqa: E731
+        across = jax.vmap(lambda Sj, ej: linear(zero, Sj, ej), in_axes=(1, 0))(S, eye)  # (k, 4)
+        num = jnp.sum(jnp.where(which, across, 0.0), axis=1)
+        den = jnp.sum(jnp.where(which, linear(jnp.ones_like(s), f, jnp.zeros_like(self.p)), 0.0))
         hit = jnp.any(which)
         ds = jnp.where(hit, -num / jnp.where(hit & (den != 0), den, 1.0), 0.0)
         return S + jnp.outer(f, ds), ds
@@ -208,15 +206,15 @@ def _segment(ctx: "_Context", c: _Carry) -> _Carry:
     t_start = jnp.stack(problem.conditions(y, mode))
     flips_at_once = c.go & c.fresh & ~held & ~turns_at_once & ~separates_at_once & (jnp.min(t_start) < -slack)
     at_once = turns_at_once | separates_at_once | flips_at_once
-    conditions_of = lambda pr: _condition_functions(pr, mode, slack, held)  # noqa: E731
-    conditions = (_earliest(conditions_of(problem), c.s), capture_condition(bound, phase, dtype))
+    values_of = lambda pr: _condition_values(pr, mode, slack, held)  # noqa: E731
+    conditions = (_earliest(values_of(problem), c.s), capture_condition(bound, phase, dtype))
     run = c.go & ~at_once
     # The sensitivities at fixed s from the total derivative at the start: this segment's
     # field carries the start's shift in s (S = T - f·ds/dp).
     S0 = c.T - jnp.outer(problem.field(c.s, y, mode), c.ds) if k else c.T
     end = _integrate(sens, conditions, mode, c.s, s_max, y, S0, run, options, dtype)
     # Which condition ended the segment: the one nearest 0 at its end.
-    values = jnp.stack([g(end.s, end.y) for g in conditions_of(problem)])
+    values = values_of(problem)(end.s, end.y)
     first = jnp.argmin(values)
     event = end.mask[0]
     which = (jnp.arange(4) == first) & event
@@ -239,7 +237,7 @@ def _segment(ctx: "_Context", c: _Carry) -> _Carry:
     S_end, ds_end = end.sensitivities(S0), c.ds
     if k:
         marked = jnp.concatenate([jnp.where(both, jnp.array([False, True]), which[:2]), which[2:]])
-        total, ds = sens.at_event(conditions_of, marked & ~at_once, end.s, end.y, end.sensitivities(S0), mode)
+        total, ds = sens.at_event(values_of, marked & ~at_once, end.s, end.y, end.sensitivities(S0), mode)
         S_end, ds_end = jnp.where(run, total, c.T), jnp.where(run, ds, c.ds)
     s_end = jnp.where(run, end.s, c.s)
     # The times in stick and in slip.
@@ -333,7 +331,9 @@ def _run(problem: ScaledOblique, options, dtype, names: tuple):
         times_jac=jnp.zeros((2, k), dtype),
     )
     out = jax.lax.while_loop(
-        lambda c: (c.mode.phase < 4) & (c.segments < MAX_SEGMENTS), lambda c: _segment(ctx, c), init
+        lambda c: (c.mode.phase < 4) & (c.segments < MAX_SEGMENTS),
+        lambda c: _segment(ctx, c),
+        batched_like(init, problem),
     )
     exhausted = out.exhausted | (out.mode.phase < 4)
     ends = PhaseEnds(out.points[:, :3], out.fired, out.at_max, out.attracted, exhausted, out.steps)
