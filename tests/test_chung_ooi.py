@@ -2,7 +2,8 @@
 speeds, angles and spins of LIGGGHTS-PFM's scripts of them
 (examples/LIGGGHTS/PFM/tests/contact_models/chung/test01-test08): each output against its
 closed form where one exists, and otherwise against an independent scipy solve of the same model
-(tests/oblique_reference.py), reached through SI scalings written here afresh.
+(tests/oblique_reference.py), reached through SI scalings written here afresh; test 5 also against
+Maw, Barber & Fawcett's partial-slip impact (tests/mbf_reference.py).
 
 A rigid plane is modelled as those scripts do: the sphere and the plane both at twice the
 sphere's E, with its ν, which gives E* = E/(1-ν²) and G* = G/(2-ν). Their normal model is
