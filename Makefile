@@ -30,13 +30,13 @@ lint: $(STAMP_TEST)
 	$(BIN)/ruff format --check .
 
 # The slowest test files first (summed seconds of a cold run with --durations, issue 32's stop, and
-# the longest single file, the LAMMPS examples, first of all), so that the two workers finish
-# together. The notebooks come after the tests whose compiled executables they share through JAX's
-# persistent cache (calibrate, posterior, the oblique fit and posterior, reproduce, the API): their
-# kernels then load about 100 s of XLA compiles instead of compiling them (measured: the
-# calibration notebook 82 s cold, 47 s after those tests). (`--no-loadscope-reorder`: xdist would
-# otherwise order the files by their number of tests, and a file of six notebooks ran last.)
-SLOW_FIRST := tests/test_lammps_examples.py tests/test_master.py tests/test_derivatives.py tests/test_calibrate.py tests/test_oblique.py tests/test_calibrate_oblique.py tests/test_posterior_oblique.py tests/test_posterior.py tests/test_posterior_sbc.py tests/test_reproduce.py tests/test_api.py tests/test_notebooks.py tests/test_lammps_soften.py tests/test_captured.py tests/test_lammps_oblique.py tests/test_batching.py tests/test_gradients.py tests/test_lammps.py tests/test_calibrate_optax.py tests/test_reference.py tests/test_closed_forms.py tests/test_cli_fit.py tests/test_bad_input.py tests/test_calibrate_soft.py tests/test_cache.py tests/test_properties.py tests/test_chung_ooi.py
+# the longest single files, the LAMMPS examples and the notebooks, first of all), so that the two
+# workers finish together. (`--no-loadscope-reorder`: xdist would otherwise order the
+# files by their number of tests, and a file of five notebooks ran last.) The notebooks share XLA
+# compiles with the tests through JAX's persistent cache, both ways: run after the tests that share
+# them (issue 34's fourth stop) they took 276 s instead of about 420 s, but those tests then paid
+# the compiles instead, and the suite took as long (1678 s against 1668 s).
+SLOW_FIRST := tests/test_lammps_examples.py tests/test_notebooks.py tests/test_master.py tests/test_derivatives.py tests/test_calibrate.py tests/test_oblique.py tests/test_calibrate_oblique.py tests/test_posterior_oblique.py tests/test_reproduce.py tests/test_lammps_soften.py tests/test_api.py tests/test_posterior.py tests/test_captured.py tests/test_posterior_sbc.py tests/test_lammps_oblique.py tests/test_batching.py tests/test_gradients.py tests/test_lammps.py tests/test_calibrate_optax.py tests/test_reference.py tests/test_closed_forms.py tests/test_cli_fit.py tests/test_bad_input.py tests/test_calibrate_soft.py tests/test_cache.py tests/test_properties.py tests/test_chung_ooi.py
 TESTS := $(SLOW_FIRST) $(filter-out $(SLOW_FIRST),$(sort $(wildcard tests/test_*.py)))
 
 test: $(STAMP_TEST) lint docs
