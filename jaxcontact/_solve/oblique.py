@@ -36,7 +36,7 @@ from .phases import (
     PhaseEnds,
 )
 from .problem import ScaledCollision
-from .segment import batched_like, error_norm, integrate_segment, SegmentEnd
+from .segment import error_norm, integrate_segment, SegmentEnd
 from .tangential import Mode, NORMAL_PARAMETERS, ScaledOblique, TANGENTIAL_PARAMETERS
 
 PARAMETERS = NORMAL_PARAMETERS + TANGENTIAL_PARAMETERS
@@ -333,11 +333,26 @@ def _run(problem: ScaledOblique, options, dtype, names: tuple):
     out = jax.lax.while_loop(
         lambda c: (c.mode.phase < 4) & (c.segments < MAX_SEGMENTS),
         lambda c: _segment(ctx, c),
-        batched_like(init, problem),
+        _batched_like(init, problem),
     )
     exhausted = out.exhausted | (out.mode.phase < 4)
     ends = PhaseEnds(out.points[:, :3], out.fired, out.at_max, out.attracted, exhausted, out.steps)
     return ends, out
+
+
+def _batched_like(tree, problem):
+    """`tree` (a loop's initial carry) with every leaf made to depend on every array of `problem`
+    (by adding a zero computed from them). Under `vmap` each leaf is then batched from the start,
+    so that the loop's batching rule batches its body once, and not again for each leaf that
+    becomes batched in it (each pass batching the diffrax loops inside anew): a solve traced under
+    `vmap` traces in less time. The values are unchanged."""
+    leaves = [jnp.asarray(x) for x in jax.tree.leaves(eqx.filter(problem, eqx.is_array))]
+    zero = sum((jnp.where(x == x, 0, 0).sum() for x in leaves), jnp.zeros((), jnp.int32))
+
+    def add(x):
+        return x | (zero != 0) if x.dtype == bool else x + zero.astype(x.dtype)
+
+    return jax.tree.map(add, tree)
 
 
 def _parameter(problem: ScaledOblique, name):

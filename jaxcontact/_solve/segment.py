@@ -82,18 +82,3 @@ def integrate_segment(field, y0, conditions, s, s_end, go, options, dtype, norm)
         steps=jnp.where(go, sol.stats["num_steps"], 0),
         failed=failed,
     )
-
-
-def batched_like(tree, problem):
-    """`tree` (a loop's initial carry) with every leaf made to depend on every array of `problem`
-    (by adding a zero computed from them). Under `vmap` each leaf is then batched from the start,
-    so that the loop's batching rule batches its body once, and not again for each leaf that
-    becomes batched in it (each pass batching the diffrax loops inside anew): a solve traced under
-    `vmap` traces in less time. The values are unchanged."""
-    leaves = [jnp.asarray(x) for x in jax.tree.leaves(eqx.filter(problem, eqx.is_array))]
-    zero = sum((jnp.where(x == x, 0, 0).sum() for x in leaves), jnp.zeros((), jnp.int32))
-
-    def add(x):
-        return x | (zero != 0) if x.dtype == bool else x + zero.astype(x.dtype)
-
-    return jax.tree.map(add, tree)
