@@ -25,7 +25,7 @@ from .._util.arrays import as_array
 from .._util.compiled import compiled
 from .nuts import AbstractTarget, check_settings, diagnostics, report, sample_piecewise
 from .oblique import fit_prepared, ObliqueCalibration, ObliqueProblem, prepare, STEPS, TOL
-from .posterior import RHAT_LIMIT
+from .posterior import all_mixed, RHAT_LIMIT
 from .priors import INDEX_RANGE, make_prior, Prior
 
 # The default prior is flat in θ (the logs of μ, of the stiffness, of the dampings) over these
@@ -80,8 +80,7 @@ class ObliquePosterior(eqx.Module):
     @property
     def mixed(self) -> bool:
         """Whether every R-hat is at most 1.01 (and finite)."""
-        rhat = np.asarray(self.rhat)
-        return bool(np.all(np.isfinite(rhat) & (rhat <= RHAT_LIMIT)))
+        return all_mixed(self.rhat)
 
     def values(self) -> np.ndarray:
         """All draws, (chain × sample, quantity), in the order of `quantities` (θ, then s)."""

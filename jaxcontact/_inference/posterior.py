@@ -19,6 +19,12 @@ from .fitting import Family, model_restitution
 RHAT_LIMIT = 1.01  # chains with a larger R-hat have not mixed (Vehtari et al. 2021)
 
 
+def all_mixed(rhat) -> bool:
+    """Whether every R-hat in `rhat` is at most `RHAT_LIMIT` (and finite)."""
+    rhat = np.asarray(rhat)
+    return bool(np.all(np.isfinite(rhat) & (rhat <= RHAT_LIMIT)))
+
+
 class RestitutionBand(eqx.Module):
     """Posterior quantiles of the restitution against impact velocity, from
     [`Posterior.predict`][jaxcontact.Posterior.predict].
@@ -133,8 +139,7 @@ class Posterior(eqx.Module):
     @property
     def mixed(self) -> bool:
         """Whether every R-hat is at most 1.01 (and finite)."""
-        rhat = np.asarray(self.rhat)
-        return bool(np.all(np.isfinite(rhat) & (rhat <= RHAT_LIMIT)))
+        return all_mixed(self.rhat)
 
     def values(self) -> np.ndarray:
         """All draws, (chain × sample, quantity), in the order of `quantities`."""
