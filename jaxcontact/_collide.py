@@ -13,7 +13,7 @@ from ._master.evaluate import collide_master
 from ._physics.contact import Bodies, Contact
 from ._physics.friction import Friction
 from ._physics.models import AbstractForceModel
-from ._solve.batching import check_batching, chunked, layout, split
+from ._solve.batching import bucketed_size, check_batching, chunked, layout, split
 from ._solve.options import SolverOptions
 from ._solve.problem import rate_power
 from ._solve.results import Collision, ObliqueCollision, Trajectory
@@ -68,7 +68,9 @@ def collide(
     """Simulate the normal impact at each velocity in `v0`.
 
     One call is one jit-compiled computation, `jax.vmap`-ped over the velocities; later calls with
-    new values of the same shapes reuse the compilation. `collide` composes with the user's own
+    new values of the same shapes reuse the compilation (called eagerly, `v0` is padded to a power
+    of 2 up to 128 velocities, and to whole chunks of 128 beyond, so that one compilation serves
+    every length up to its bucket). `collide` composes with the user's own
     `jax.jit`, `jax.vmap` (over models, contacts or velocities) and derivatives in either mode (`jax.grad`,
     `jax.vjp`, `jax.jacfwd`, `jax.jvp`): they are exact forward sensitivities of a solve with
     smooth ends (see [`solve_scaled`][jaxcontact.solve_scaled]), within about 1e-8 relative at
@@ -141,16 +143,17 @@ def collide(
         return out if v0.ndim == 1 else jtu.tree_map(lambda x: x.reshape(v0.shape), out)
     model, contact, v0, options = prepare(model, contact, v0, solver_options)
     devices = 1 if mesh is None else mesh.size
-    shape = layout(v0.size, chunk_size, devices)
-    size = devices * shape[0] * shape[1]
     if mesh is None and is_concrete((model, contact, v0, options)):
-        # Padded and cut in numpy, so that nothing but the solve is compiled (and kept between
-        # processes, see `compiled`).
-        flat = as_array(pad(np.asarray(v0).reshape(-1), size))
+        # Padded to a bucketed width and cut in numpy, so that nothing but the solve is compiled
+        # (and kept between processes, see `compiled`), and one compile serves many lengths.
+        shape = layout(v0.size, chunk_size, devices, bucketed=True)
+        flat = as_array(pad(np.asarray(v0).reshape(-1), shape[0] * shape[1]))
         out = compiled("collide", _collide_all, (model, contact, flat, options, shape, mesh))
-        if size == v0.size and v0.ndim == 1:
+        if flat.size == v0.size and v0.ndim == 1:
             return out
         return jtu.tree_map(lambda x: as_array(np.asarray(x)[: v0.size].reshape(v0.shape)), out)
+    shape = layout(v0.size, chunk_size, devices)
+    size = devices * shape[0] * shape[1]
     out = _collide_flat(model, contact, pad(v0.reshape(-1), size), options, shape, mesh)
     return jtu.tree_map(lambda x: x[: v0.size].reshape(v0.shape), out)
 
@@ -268,6 +271,14 @@ def collide_oblique(
     check_finite("spin_b", spin_b)
     friction, bodies = cast((friction, bodies), v0.dtype)
     friction, variant = traced_variant(friction)  # one compile for the four Mindlin variants
+    if is_concrete((model, friction, contact, bodies, v0, vt0, spin, spin_b, options)):
+        # Padded to a bucketed length (copies of the last impact, cut off again) in numpy, so that
+        # one compile serves many lengths.
+        inputs = np.broadcast_arrays(*(np.asarray(x, v0.dtype) for x in (v0, vt0, spin, spin_b)))
+        size = inputs[0].size
+        flat = [as_array(pad(x.reshape(-1), bucketed_size(size))) for x in inputs]
+        out = _collide_oblique_flat(model, friction, contact, bodies, *flat, options, variant)
+        return jtu.tree_map(lambda x: as_array(np.asarray(x)[:size].reshape(inputs[0].shape)), out)
     inputs = jnp.broadcast_arrays(v0, *(jnp.asarray(x, v0.dtype) for x in (vt0, spin, spin_b)))
     shape = inputs[0].shape
     flat = [x.reshape(-1) for x in inputs]

@@ -192,6 +192,10 @@ mats = jc.materials()
 contact = jc.Contact.sphere_wall(mats["SS"], mats["SS"])
 model = jc.particle_wall_parameters()["SS"].model()
 out = jc.collide(model, contact, [0.3, 1.2, 2.5])
+# Four velocities share the bucket of three (padded to 4): nothing more is compiled or loaded.
+four = jc.collide(model, contact, [0.3, 1.2, 2.5, 3.1])
+assert four.restitution.shape == (4,)
+assert abs(four.restitution[:3] - out.restitution).max() <= 1e-14 * abs(out.restitution).max()
 info = jc.cache_info()
 print(json.dumps([out.restitution.tolist(), info.loaded, info.compiled]))
 """

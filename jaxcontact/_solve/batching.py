@@ -7,16 +7,30 @@ from jax.sharding import Mesh, PartitionSpec
 import jax.tree_util as jtu
 import numpy as np
 
+from .._util.arrays import bucket
+
 AUTO_CHUNK = 128  # velocities per vmapped chunk when `chunk_size` is not given (see benchmarks/)
 
 
-def layout(n: int, chunk_size: int | None, devices: int) -> tuple[int, int]:
+def layout(n: int, chunk_size: int | None, devices: int, bucketed: bool = False) -> tuple[int, int]:
     """(chunks per device, chunk width) for `n` velocities: as few chunks of at most `chunk_size`
-    (default `AUTO_CHUNK`) as cover each device's share, of equal width, so padding is small."""
+    (default `AUTO_CHUNK`) as cover each device's share, of equal width, so padding is small. With
+    `bucketed`, the width is rounded up to a power of 2 (at most the chunk size), so that one
+    compiled solve serves every width up to it: the eager calls', which are compiled for their
+    shapes (at most twice the work, and a tiny vmapped ODE's step costs nearly the same at twice
+    the width)."""
+    largest = chunk_size or AUTO_CHUNK
     share = max(-(-n // devices), 1)
-    width = min(share, chunk_size or AUTO_CHUNK)
+    width = min(share, largest)
     chunks = -(-share // width)
-    return chunks, -(-share // chunks)
+    width = -(-share // chunks)
+    return chunks, min(bucket(width, 1, 2), largest) if bucketed else width
+
+
+def bucketed_size(n: int) -> int:
+    """The padded length of `n` impacts solved in one vmapped call (no chunks): the power of 2 at
+    or above `n` up to `AUTO_CHUNK`, beyond it the multiple of `AUTO_CHUNK` (see `layout`)."""
+    return bucket(n, 1, 2) if n <= AUTO_CHUNK else AUTO_CHUNK * -(-n // AUTO_CHUNK)
 
 
 def chunked(one, v0):

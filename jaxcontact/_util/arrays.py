@@ -26,12 +26,13 @@ def pad(x, size: int, fill=None):
     return xp.concatenate([x, tail])
 
 
-def bucket(n: int, smallest: int = 16) -> int:
-    """The padded length for `n` items: `smallest`·4^k, the least such ≥ n, so that one compilation
-    (kept between processes) serves every size up to it, at most 4x the work."""
+def bucket(n: int, smallest: int = 16, factor: int = 4) -> int:
+    """The padded length for `n` items: `smallest`·`factor`^k, the least such ≥ n, so that one
+    compilation (kept between processes) serves every size up to it, at most `factor` times the
+    work."""
     length = smallest
     while length < n:
-        length *= 4
+        length *= factor
     return length
 
 
