@@ -32,10 +32,11 @@ lint: $(STAMP_TEST)
 # The slowest test files first (summed seconds of a cold run with --durations, issue 32's stop, and
 # the longest single files, the LAMMPS examples and the notebooks, first of all), so that the two
 # workers finish together. (`--no-loadscope-reorder`: xdist would otherwise order the
-# files by their number of tests, and a file of five notebooks ran last.) The notebooks share XLA
-# compiles with the tests through JAX's persistent cache, both ways: run after the tests that share
-# them (issue 34's fourth stop) they took 276 s instead of about 420 s, but those tests then paid
-# the compiles instead, and the suite took as long (1678 s against 1668 s).
+# files by their number of tests, and a file of five notebooks ran last.) The notebooks share
+# compiled executables with the tests through jaxcontact's cache (tests/conftest.py), both ways:
+# run after the tests that share them (issue 34's fourth stop, JAX's persistent cache then) they
+# took 276 s instead of about 420 s, but those tests then paid the compiles instead, and the suite
+# took as long (1678 s against 1668 s).
 SLOW_FIRST := tests/test_lammps_examples.py tests/test_notebooks.py tests/test_master.py tests/test_derivatives.py tests/test_calibrate.py tests/test_oblique.py tests/test_calibrate_oblique.py tests/test_posterior_oblique.py tests/test_reproduce.py tests/test_lammps_soften.py tests/test_api.py tests/test_posterior.py tests/test_captured.py tests/test_posterior_sbc.py tests/test_lammps_oblique.py tests/test_batching.py tests/test_gradients.py tests/test_lammps.py tests/test_calibrate_optax.py tests/test_reference.py tests/test_closed_forms.py tests/test_cli_fit.py tests/test_bad_input.py tests/test_calibrate_soft.py tests/test_cache.py tests/test_properties.py tests/test_chung_ooi.py
 TESTS := $(SLOW_FIRST) $(filter-out $(SLOW_FIRST),$(sort $(wildcard tests/test_*.py)))
 
@@ -46,12 +47,12 @@ test: $(STAMP_TEST) lint docs
 # `make test-isa ISA=AVX2`. This jaxlib accepts SSE4_2, AVX, AVX2 and AVX512 (default SSE4_2, below
 # every x86-64 CPU's own, where vector code changes the last bits: on an AVX2 CPU, AVX2 changes
 # nothing; an unknown name is only warned about, "Unknown CPU ISA").
-# A test that depends on the last bits of vector code fails here. The run keeps its own JAX
-# compilation cache (XLA_FLAGS is part of JAX's cache key too, but a folder of its own leaves no doubt).
+# A test that depends on the last bits of vector code fails here. The run keeps its own cache of
+# compiled executables (XLA_FLAGS is part of its key too, but a folder of its own leaves no doubt).
 ISA ?= SSE4_2
 test-isa: $(STAMP_TEST)
 	XLA_FLAGS="$(strip --xla_cpu_max_isa=$(ISA) $(XLA_FLAGS))" \
-	JAX_COMPILATION_CACHE_DIR="$(CURDIR)/.pytest_cache/jax-compilation-isa-$(ISA)" \
+	JAXCONTACT_CACHE_DIR="$(CURDIR)/.pytest_cache/jaxcontact-executables-isa-$(ISA)" \
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder --durations=15 $(TESTS)
 
 # The inner loop (under 3 minutes on 2 cores): the unit tests, without the notebooks, the full

@@ -8,22 +8,18 @@ import pytest
 # Tests run in float64. (jaxcontact itself never changes this setting.)
 jax.config.update("jax_enable_x64", True)
 
-# One persistent compilation cache for this test run's processes: the pytest workers, and the CLI
-# subprocesses and notebook kernels they start (which inherit the environment). It only saves XLA
-# compile time; every result is still computed.
-_CACHE = pathlib.Path(__file__).resolve().parent.parent / ".pytest_cache" / "jax-compilation"
-os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", str(_CACHE))
-os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0.5")
-jax.config.update("jax_compilation_cache_dir", os.environ["JAX_COMPILATION_CACHE_DIR"])
-jax.config.update(
-    "jax_persistent_cache_min_compile_time_secs",
-    float(os.environ["JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS"]),
-)
-
-# jaxcontact's own cache of compiled executables is off for the tests' processes (it writes nothing
-# while JAX's persistent cache above is on anyway); tests/test_cache.py turns it on in directories
-# of its own.
-os.environ["JAXCONTACT_CACHE_DIR"] = ""
+# One cache of compiled executables for this test run's processes: jaxcontact's own (its eager
+# entry points: `collide`, the fits, the samplers, with concrete inputs), shared by the
+# two pytest workers and the CLI subprocesses and notebook kernels they start (which inherit the
+# environment). It saves the tracing as well as XLA's compile, where JAX's persistent compilation
+# cache saves only the compile (and, measured over the whole suite, served 29 of its 1600
+# compiles). jaxcontact's cache writes nothing while JAX's is on, so JAX's is off here (a caller's
+# JAX_COMPILATION_CACHE_DIR turns it back on, and then jaxcontact's only reads). Every result is
+# still computed. tests/test_cache.py tests the cache itself in directories of its own.
+_CACHE = pathlib.Path(__file__).resolve().parent.parent / ".pytest_cache" / "jaxcontact-executables"
+os.environ.setdefault("JAXCONTACT_CACHE_DIR", str(_CACHE))
+if os.environ.get("JAX_COMPILATION_CACHE_DIR"):
+    jax.config.update("jax_compilation_cache_dir", os.environ["JAX_COMPILATION_CACHE_DIR"])
 
 
 @pytest.fixture(scope="session")

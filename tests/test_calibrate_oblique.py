@@ -91,7 +91,8 @@ def test_three_parameters_and_their_standard_errors():
 
 def test_a_fit_that_fails_says_why():
     """A fit out of its budget is not converged and says so; one whose solves run out of
-    `max_steps` has NaN values (never numbers), the start as its parameters, and says why."""
+    `max_steps`, or whose impacts are all captured, has NaN values (never numbers), the start as
+    its parameters, and says why."""
     data = _generated(0.0)
     start = jc.Friction(mu=0.2, stiffness=0.6 * STIFFNESS)
     model = jc.KuwabaraKono(3e3)
@@ -99,9 +100,18 @@ def test_a_fit_that_fails_says_why():
     assert not bool(short.converged) and int(short.status) == 1 and "budget" in short.reason
     assert int(short.num_steps) == 1 and np.all(np.isfinite(np.asarray(short.fitted)))
     starved = jc.calibrate_oblique(model, start, CONTACT, data, fit=FIT, steps=3, max_steps=4, **TIGHT)
-    assert not bool(starved.converged) and "max_steps" in starved.reason
+    assert not bool(starved.converged) and int(starved.status) == 6 and "max_steps" in starved.reason
     assert np.all(np.isnan(np.asarray(starved.fitted))) and np.all(np.isnan(np.asarray(starved.residuals)))
     np.testing.assert_array_equal(np.asarray(starved.params), np.log([0.2, 0.6 * STIFFNESS, 3e3]))
+    # Kuwabara-Kono's C = 1e7 N s m^-3/2 captures every impact at 3.9 m/s (e = 0: no rebound, NaN
+    # values): the fit says so (not "raise max_steps", which would not help), with the start.
+    assert np.all(
+        np.asarray(jc.collide(jc.KuwabaraKono(1e7), CONTACT, 3.9 * np.cos(data.angle)).outcome) == 1
+    )
+    captured = jc.calibrate_oblique(jc.KuwabaraKono(1e7), start, CONTACT, data, fit=FIT, steps=3, **TIGHT)
+    assert int(captured.status) == 3 and "did not separate" in captured.reason
+    assert not bool(captured.separated) and np.all(np.isnan(np.asarray(captured.fitted)))
+    np.testing.assert_array_equal(np.asarray(captured.params), np.log([0.2, 0.6 * STIFFNESS, 1e7]))
 
 
 def test_the_bundled_measurements():

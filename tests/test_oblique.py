@@ -173,11 +173,18 @@ def _central(f, x, h=1e-6):
 PARAMETER_COLUMNS = [2, 3, 4, 5, 6]  # Λ, μ, κ, xt, us0 (the exponents are fixed here)
 
 
+@functools.cache
+def _forward_and_central(variant):
+    """(x, the forward-mode Jacobian, central differences), at rtol 1e-12, at the cases and the
+    ends, for `variant`: computed once (two tests use mindlin's)."""
+    x = np.concatenate([CASES, ENDS])
+    return x, np.asarray(_jacobian(variant, 1e-12)(jnp.asarray(x))), _central(_solve(variant, 1e-12), x)
+
+
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_derivatives_against_central_differences(variant):
-    x = np.concatenate([CASES, ENDS])
-    got = np.asarray(_jacobian(variant, 1e-12)(jnp.asarray(x)))[..., PARAMETER_COLUMNS]
-    want = _central(_solve(variant, 1e-12), x)[..., PARAMETER_COLUMNS]
+    x, got, want = _forward_and_central(variant)
+    got, want = got[..., PARAMETER_COLUMNS], want[..., PARAMETER_COLUMNS]
     assert np.all(np.isfinite(want)), variant
     # μ → 0 and grazing incidence, where the force variants stick for 4e-8 T from touch.
     brief = [len(CASES), len(CASES) + 2] if variant.endswith("/force") else []
@@ -203,12 +210,10 @@ def _compare(got, want, x, what, brief=()):
 
 
 def test_forward_and_reverse_agree_at_tight_tolerance():
-    x = jnp.asarray(np.concatenate([CASES, ENDS]))
-    forward = np.asarray(_jacobian("mindlin", 1e-12)(x))
-    reverse = np.asarray(_jacobian("mindlin", 1e-12, "reverse")(x))
+    x, forward, fd = _forward_and_central("mindlin")
+    reverse = np.asarray(_jacobian("mindlin", 1e-12, "reverse")(jnp.asarray(x)))
     np.testing.assert_allclose(forward, reverse, rtol=1e-12, atol=1e-14)
-    fd = _central(_solve("mindlin", 1e-12), np.asarray(x))
-    _compare(forward[..., PARAMETER_COLUMNS], fd[..., PARAMETER_COLUMNS], np.asarray(x), "rtol 1e-12")
+    _compare(reverse[..., PARAMETER_COLUMNS], fd[..., PARAMETER_COLUMNS], x, "rtol 1e-12, reverse mode")
 
 
 def test_frictionless_and_the_normal_fields():

@@ -28,6 +28,15 @@ FITTABLE = ("mu", "stiffness", "damping")
 STEPS, TOL = 50, 1e-8
 
 
+# Where an oblique fit's reasons are not those of `calibrate` (`STATUS`).
+REASONS = {
+    3: "a simulated impact did not separate (captured: no rebound, its values NaN) at the returned "
+    "parameters",
+    6: "a simulated impact ran out of its step budget (raise `max_steps`) or took more than 28 changes "
+    "between stick and slip, so its values are unknown (NaN)",
+}
+
+
 class ObliqueCalibration(eqx.Module):
     """The result of [`calibrate_oblique`][jaxcontact.calibrate_oblique].
 
@@ -50,7 +59,9 @@ class ObliqueCalibration(eqx.Module):
     - `status`: why the fit stopped, as a code; `reason` says it in words and `converged` is
         `status == 0`: the Gauss-Newton step fell below `tol` (relative) with every value finite and
         every fitted impact separated. Otherwise `params` is the best point found (the start where
-        none was finite), and a value whose solve ran out of `max_steps` is NaN.
+        none was finite), and a value whose solve ran out of `max_steps` (status 6), or of an
+        impact that did not separate (captured: no rebound; status 3), is NaN. A point with a NaN
+        value is never accepted: where none was, the start's impacts say why.
     - `num_steps`: the model evaluations taken.
     - `separated`: whether every fitted impact separated (a captured one has no rebound).
     """
@@ -76,7 +87,7 @@ class ObliqueCalibration(eqx.Module):
     @property
     def reason(self) -> str:
         """Why the fit stopped, in words."""
-        return STATUS[int(self.status)]
+        return REASONS.get(int(self.status), STATUS[int(self.status)])
 
 
 class ObliqueProblem(eqx.Module):
@@ -106,7 +117,7 @@ class ObliqueProblem(eqx.Module):
         return model, friction
 
     def values(self, theta):
-        """(the model's value at each data point, whether each separated)."""
+        """(the model's value at each data point, each impact's `Outcome` code)."""
         model, friction = self.unpack(theta)
         data = self.data
         vn, vt = data.speed * jnp.cos(data.angle), data.speed * jnp.sin(data.angle)
@@ -120,19 +131,19 @@ class ObliqueProblem(eqx.Module):
         out = jax.vmap(one)(vn, vt)
         table = jnp.stack([out.tangential_restitution, out.rebound_angle, -out.spin])
         fitted = jnp.take_along_axis(table, data.quantity[None, :], axis=0)[0]
-        return fitted, out.outcome == Outcome.SEPARATED
+        return fitted, out.outcome
 
-    def point(self, theta) -> Point:
+    def point(self, theta) -> tuple[Point, Array]:
         """The residuals (fitted − value)/σ and their Jacobian, from one solve with forward
-        sensitivities per data point."""
+        sensitivities per data point, and each impact's `Outcome` code."""
 
         def residuals(th):
-            fitted, separated = self.values(th)
+            fitted, outcome = self.values(th)
             r = (fitted - self.data.value) / self.data.sigma
-            return r, (r, fitted, separated)
+            return r, (r, fitted, outcome)
 
-        jacobian, (r, fitted, separated) = jax.jacfwd(residuals, has_aux=True)(theta)
-        return Point(theta, r, jacobian, fitted, separated)
+        jacobian, (r, fitted, outcome) = jax.jacfwd(residuals, has_aux=True)(theta)
+        return Point(theta, r, jacobian, fitted, outcome == Outcome.SEPARATED), outcome
 
 
 def _start(fit, model, friction, contact, dtype):
@@ -164,21 +175,23 @@ def _fit(problem: ObliqueProblem, theta0, steps, tol):
     )
 
     def cond(carry):
-        k, _, _, _, done = carry
+        k, *_, done = carry
         return (k < steps) & ~done
 
     def body(carry):
-        k, state, best, theta, _ = carry
-        trial = problem.point(theta)
+        k, state, best, theta, start, _ = carry
+        trial, outcome = problem.point(theta)
+        start = jnp.where(k == 0, outcome, start)
         state, best, theta = optimizer.step(state, best, trial, lambda x: x)
         step = jnp.linalg.lstsq(best.jacobian, best.residuals)[0]
         small = jnp.max(jnp.abs(step)) <= tol * (1.0 + jnp.max(jnp.abs(best.theta)))
         done = jnp.isfinite(best.loss) & small
-        return k + 1, state, best, theta, done
+        return k + 1, state, best, theta, start, done
 
-    carry = (jnp.zeros((), jnp.int32), optimizer.init(theta0), empty, theta0, jnp.zeros((), bool))
-    k, _, best, _, done = jax.lax.while_loop(cond, body, carry)
-    return k, best, done
+    start = jnp.zeros(n, jnp.int32)
+    carry = (jnp.zeros((), jnp.int32), optimizer.init(theta0), empty, theta0, start, jnp.zeros((), bool))
+    k, _, best, _, start, done = jax.lax.while_loop(cond, body, carry)
+    return k, best, start, done
 
 
 def _check(fit, friction, data):
@@ -258,7 +271,7 @@ def calibrate_oblique(
 def fit_prepared(problem: ObliqueProblem, theta0, names, family, tangential: str, steps: int, tol: float):
     """`calibrate_oblique` of what `prepare` returned, for the friction variant `tangential`."""
     fit, dtype = problem.fit, theta0.dtype
-    k, best, done = _fit(problem, theta0, jnp.asarray(steps), jnp.asarray(tol, dtype))
+    k, best, start, done = _fit(problem, theta0, jnp.asarray(steps), jnp.asarray(tol, dtype))
     p = theta0.shape[0]
     dof = best.residuals.shape[0] - p
     hessian = best.jacobian.T @ best.jacobian
@@ -266,11 +279,15 @@ def fit_prepared(problem: ObliqueProblem, theta0, names, family, tangential: str
     identifiable = eigenvalues[0] > 1e3 * jnp.finfo(dtype).eps * eigenvalues[-1]
     variance = jnp.sum(best.residuals**2) / max(dof, 1) if dof > 0 else jnp.inf
     covariance = jnp.where(identifiable, variance * jnp.linalg.inv(hessian), jnp.inf)
-    exhausted = ~jnp.all(jnp.isfinite(best.fitted))
+    # A point with an impact that did not separate (captured: no rebound, NaN values) or that ran
+    # out of its steps (NaN) is never accepted; where none was, the start's outcomes say why.
+    nothing = ~jnp.all(jnp.isfinite(best.fitted))
+    exhausted = nothing & jnp.any(start == Outcome.EXHAUSTED)
+    captured = jnp.where(nothing, jnp.any(start == Outcome.CAPTURED), ~jnp.all(best.separated))
     finite = jnp.isfinite(jnp.sum(best.residuals**2)) & jnp.all(jnp.isfinite(best.theta))
     # The normal model's θ follows μ's and the stiffness's (those two are logs: always valid).
     invalid = jnp.zeros((), bool) if family is None else ~family.valid(best.theta[len(fit) - 1 :])
-    status = jnp.select([exhausted, ~finite, invalid, ~done, ~jnp.all(best.separated)], [6, 2, 4, 1, 3], 0)
+    status = jnp.select([exhausted, captured, ~finite, invalid, ~done], [6, 3, 2, 4, 1], 0)
     # No residual where a solve gave no value (the loop keeps them infinite, never accepted).
     residuals = jnp.where(jnp.isfinite(best.fitted), best.residuals, jnp.nan)
     fitted_model, fitted_friction = problem.unpack(best.theta)

@@ -21,6 +21,7 @@ from .._physics.contact import Contact
 from .._physics.friction import Friction
 from .._physics.measurements import ObliqueMeasurements
 from .._physics.models import AbstractForceModel
+from .._solve.outcome import Outcome
 from .._util.arrays import as_array
 from .._util.compiled import compiled
 from .nuts import AbstractTarget, check_settings, diagnostics, report, sample_piecewise
@@ -169,7 +170,7 @@ class _Target(AbstractTarget):
         v = self.centre + self.whiten @ u  # (a constant Jacobian)
         theta, log_jacobian = self.prior.constrain(v[:p])
         problem = eqx.tree_at(lambda q: q.data, self.problem, data)
-        fitted, separated = problem.values(theta)
+        fitted, outcome = problem.values(theta)
         r = (fitted - data.value) / data.sigma
         log_s = jnp.where(self.scale_sigma, v[p], 0.0)
         # Flat in log s: the likelihood's -N·log s, nothing from the prior.
@@ -177,7 +178,7 @@ class _Target(AbstractTarget):
         total = total + jnp.where(self.scale_sigma, 0.0, -0.5 * u[p] ** 2)
         total = total + log_jacobian + self.prior.log_prior(theta)
         # A captured impact has no rebound: zero density there.
-        total = jnp.where(jnp.all(separated), total, -jnp.inf)
+        total = jnp.where(jnp.all(outcome == Outcome.SEPARATED), total, -jnp.inf)
         return jnp.where(jnp.isfinite(total), total, -jnp.inf)
 
     def record(self, u):
