@@ -4,23 +4,14 @@ import pathlib
 
 import pytest
 
-ROOT = pathlib.Path(__file__).parent.parent
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
-# The kernels share XLA's compiles among themselves through JAX's persistent cache (what they
-# compile outside jaxcontact's eager entry points: `collide_oblique`, `trajectory`, their own
-# `jax.jit`), and read the executables the tests' processes keep in jaxcontact's cache
-# (tests/conftest.py), which writes nothing while JAX's cache is on. Every result is still computed.
-KERNEL_CACHE = ROOT / ".pytest_cache" / "jax-compilation-notebooks"
+NOTEBOOKS = sorted((pathlib.Path(__file__).parent.parent / "notebooks").glob("*.ipynb"))
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.name for p in NOTEBOOKS])
-def test_notebook_executes(path, monkeypatch):
+def test_notebook_executes(path):
     from nbclient import NotebookClient
     import nbformat
-
-    monkeypatch.setenv("JAX_COMPILATION_CACHE_DIR", str(KERNEL_CACHE))
-    monkeypatch.setenv("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0.5")
 
     nb = nbformat.read(path, as_version=4)
     NotebookClient(
