@@ -17,8 +17,7 @@ def layout(n: int, chunk_size: int | None, devices: int, bucketed: bool = False)
     (default `AUTO_CHUNK`) as cover each device's share, of equal width, so padding is small. With
     `bucketed`, the width is rounded up to a power of 2 (at most the chunk size), so that one
     compiled solve serves every width up to it: the eager calls', which are compiled for their
-    shapes (at most twice the work, and a tiny vmapped ODE's step costs nearly the same at twice
-    the width)."""
+    shapes (at most twice the work of a call, where the compile it saves takes seconds)."""
     largest = chunk_size or AUTO_CHUNK
     share = max(-(-n // devices), 1)
     width = min(share, largest)
