@@ -49,9 +49,11 @@ test: $(STAMP_TEST) lint docs
 # nothing; an unknown name is only warned about, "Unknown CPU ISA").
 # A test that depends on the last bits of vector code fails here. The run keeps its own cache of
 # compiled executables (XLA_FLAGS is part of its key too, but a folder of its own leaves no doubt).
+# It also runs XLA's default (MLIR) fusion emitters, which `make test` turns off to compile faster
+# (tests/conftest.py), so that the code a user's own `jax.jit` gets is tested too.
 ISA ?= SSE4_2
 test-isa: $(STAMP_TEST)
-	XLA_FLAGS="$(strip --xla_cpu_max_isa=$(ISA) $(XLA_FLAGS))" \
+	XLA_FLAGS="$(strip --xla_cpu_max_isa=$(ISA) --xla_cpu_use_fusion_emitters=true $(XLA_FLAGS))" \
 	JAXCONTACT_CACHE_DIR="$(CURDIR)/.pytest_cache/jaxcontact-executables-isa-$(ISA)" \
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder --durations=15 $(TESTS)
 

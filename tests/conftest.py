@@ -1,5 +1,7 @@
 import os
 import pathlib
+import subprocess
+import sys
 
 import jax
 import numpy as np
@@ -20,6 +22,24 @@ _CACHE = pathlib.Path(__file__).resolve().parent.parent / ".pytest_cache" / "jax
 os.environ.setdefault("JAXCONTACT_CACHE_DIR", str(_CACHE))
 if os.environ.get("JAX_COMPILATION_CACHE_DIR"):
     jax.config.update("jax_compilation_cache_dir", os.environ["JAX_COMPILATION_CACHE_DIR"])
+
+# XLA's CPU compiler with its older (elemental) fusion emitters instead of the newer MLIR ones:
+# about a third less compile time for our solves (docs/startup.md), the same results to the last
+# bits. Compiles are most of this suite's time. Set in the environment before JAX starts its
+# backend, so that the workers, CLI subprocesses and notebook kernels inherit it. A caller's own
+# setting of the flag wins: `make test-isa` runs XLA's default emitters, so that the default
+# code is tested too. An XLA that does not know the flag would abort the process: it is probed first.
+_EMITTERS = "--xla_cpu_use_fusion_emitters=false"
+
+
+def _xla_knows(flag: str) -> bool:
+    env = {**os.environ, "XLA_FLAGS": flag}
+    probe = "import jax; jax.devices()"
+    return subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True).returncode == 0
+
+
+if "xla_cpu_use_fusion_emitters" not in os.environ.get("XLA_FLAGS", "") and _xla_knows(_EMITTERS):
+    os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {_EMITTERS}".strip()
 
 
 @pytest.fixture(scope="session")
