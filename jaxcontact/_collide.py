@@ -207,12 +207,14 @@ def _check_friction(model, friction) -> None:
         )
 
 
-@eqx.filter_jit
-def _collide_oblique_flat(model, friction, contact, bodies, v0, vt0, spin, spin_b, options, variant):
+def _collide_oblique_all(model, friction, contact, bodies, v0, vt0, spin, spin_b, options, variant):
     def one(v, t, a, b):
         return collide_oblique_one(model, friction, contact, bodies, v, t, (a, b), options, variant)
 
     return jax.vmap(one)(v0, vt0, spin, spin_b)
+
+
+_collide_oblique_flat = eqx.filter_jit(_collide_oblique_all)
 
 
 def collide_oblique(
@@ -273,11 +275,12 @@ def collide_oblique(
     friction, variant = traced_variant(friction)  # one compile for the four Mindlin variants
     if is_concrete((model, friction, contact, bodies, v0, vt0, spin, spin_b, options)):
         # Padded to a bucketed length (copies of the last impact, cut off again) in numpy, so that
-        # one compile serves many lengths.
+        # one compile serves many lengths (and is kept between processes, see `compiled`).
         inputs = np.broadcast_arrays(*(np.asarray(x, v0.dtype) for x in (v0, vt0, spin, spin_b)))
         size = inputs[0].size
         flat = [as_array(pad(x.reshape(-1), bucketed_size(size))) for x in inputs]
-        out = _collide_oblique_flat(model, friction, contact, bodies, *flat, options, variant)
+        args = (model, friction, contact, bodies, *flat, options, variant)
+        out = compiled("collide_oblique", _collide_oblique_all, args)
         return jtu.tree_map(lambda x: as_array(np.asarray(x)[:size].reshape(inputs[0].shape)), out)
     inputs = jnp.broadcast_arrays(v0, *(jnp.asarray(x, v0.dtype) for x in (vt0, spin, spin_b)))
     shape = inputs[0].shape

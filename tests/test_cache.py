@@ -184,7 +184,7 @@ def test_the_cli_shows_and_clears_the_cache(directory, capsys):
 
 
 _COLLIDE = """
-import json, sys
+import json, math, sys
 import jax
 jax.config.update("jax_enable_x64", True)
 import jaxcontact as jc
@@ -196,8 +196,17 @@ out = jc.collide(model, contact, [0.3, 1.2, 2.5])
 four = jc.collide(model, contact, [0.3, 1.2, 2.5, 3.1])
 assert four.restitution.shape == (4,)
 assert abs(four.restitution[:3] - out.restitution).max() <= 1e-14 * abs(out.restitution).max()
+# collide_oblique: elastic (Hertz) on Chung & Ooi's alumina, sliding throughout at 60° and 80°.
+alumina = jc.Material(name="alumina", youngs_modulus=3.8e11, poisson_ratio=0.23, density=4000.0,
+                      radius=2.5e-3)
+friction = jc.Friction(mu=0.092, stiffness=jc.mindlin_stiffness(alumina, alumina))
+theta = [1.0471975511965976, 1.3962634015954636]
+slid = jc.collide_oblique(jc.Hertz(), friction, jc.Contact.sphere_wall(alumina, alumina),
+                          [3.9 * math.cos(t) for t in theta], [3.9 * math.sin(t) for t in theta])
+from jaxcontact._util.compiled import compiler_options
 info = jc.cache_info()
-print(json.dumps([out.restitution.tolist(), info.loaded, info.compiled]))
+print(json.dumps([out.restitution.tolist(), info.loaded, info.compiled, compiler_options(),
+                  slid.tangential_restitution.tolist()]))
 """
 
 
@@ -229,7 +238,10 @@ def test_the_master_path_is_kept_and_one_entry_serves_every_length_up_to_its_buc
 
 @pytest.mark.subprocess
 def test_a_fresh_process_loads_collide_and_gets_the_same_answer(directory, materials):
-    env = dict(os.environ, JAXCONTACT_CACHE_DIR=str(directory))
+    # A user's environment: XLA's flags without the test run's choice of fusion emitters
+    # (conftest.py), so that jaxcontact's own compiler options are the ones in use.
+    flags = " ".join(f for f in os.environ.get("XLA_FLAGS", "").split() if "fusion_emitters" not in f)
+    env = dict(os.environ, JAXCONTACT_CACHE_DIR=str(directory), XLA_FLAGS=flags)
 
     def run():
         done = subprocess.run([sys.executable, "-c", _COLLIDE], env=env, capture_output=True, text=True)
@@ -237,8 +249,14 @@ def test_a_fresh_process_loads_collide_and_gets_the_same_answer(directory, mater
         return json.loads(done.stdout.splitlines()[-1])
 
     cold, warm = run(), run()
-    assert cold[1:] == [0, 1] and warm[1:] == [1, 0]
+    on_cpu = jax.default_backend() == "cpu"
+    assert cold[1:4] == [0, 2, {"xla_cpu_use_fusion_emitters": False} if on_cpu else {}]
+    assert warm[1:3] == [2, 0]  # collide's executable and collide_oblique's, loaded
     np.testing.assert_allclose(warm[0], cold[0], rtol=1e-12)
+    np.testing.assert_allclose(warm[4], cold[4], rtol=1e-12)
+    # Sliding throughout, elastic: e_t = 1 - μ(1 + e)·cot Θ with e = 1 (Chung & Ooi's test 4 limit).
+    theta = np.array([np.pi / 3, 4 * np.pi / 9])
+    np.testing.assert_allclose(warm[4], 1 - 2 * 0.092 / np.tan(theta), rtol=0, atol=1e-9)
     # And the loaded executable's answer is the collision's: against an independent reference.
     contact = jc.Contact.sphere_wall(materials["SS"], materials["SS"])
     model = jc.particle_wall_parameters()["SS"].model()
@@ -247,6 +265,20 @@ def test_a_fresh_process_loads_collide_and_gets_the_same_answer(directory, mater
         1.5, 1.0, float(model.n), 1.2, rtol=1e-11,
     )  # fmt: skip
     assert abs(warm[0][1] - ref.restitution) < 1e-7
+
+
+def test_an_option_xla_does_not_know_falls_back_to_its_defaults(directory, monkeypatch):
+    """An XLA that rejects jaxcontact's compiler options ("No such compile option") compiles
+    with its defaults, and the call gives its answer."""
+    monkeypatch.setattr(cache, "compiler_options", lambda: {"xla_no_such_option": False})
+    x = np.linspace(0.0, 1.0, 4)
+    np.testing.assert_allclose(_call(x, 2.0), 2.0 * np.sin(x), rtol=1e-15)
+    assert _counts()[1] == 1
+
+
+def test_the_callers_own_choice_of_emitters_is_kept(monkeypatch):
+    monkeypatch.setenv("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=true")
+    assert cache.compiler_options() == {}
 
 
 @pytest.mark.subprocess

@@ -200,7 +200,23 @@ def _compile(fn, leaves, structure, static):
     flat, out_structure = flat_function(fn, structure, static)
     lowered = jax.jit(flat).lower(*leaves)
     targets = tuple(sorted(set(re.findall(r"custom_call @(\w+)", lowered.as_text()))))
-    return lowered.compile(), out_structure[0], targets
+    options = compiler_options()
+    try:
+        executable = lowered.compile(compiler_options=options) if options else lowered.compile()
+    except Exception:  # noqa: BLE001 (an XLA that does not know the option: its defaults)
+        executable = lowered.compile()
+    return executable, out_structure[0], targets
+
+
+def compiler_options() -> dict:
+    """XLA's options for jaxcontact's own executables (this call's only: JAX's configuration and
+    the environment are left as they are). On CPU, XLA's elemental fusion emitters instead of its
+    default MLIR ones: they compile our solves in about two thirds of the time, with steady calls
+    as fast within this machine's noise and the same results to the last bits (docs/startup.md,
+    `benchmarks/fusion_emitters.py`). Where `XLA_FLAGS` sets the emitters, that setting is kept."""
+    if jax.default_backend() != "cpu" or "xla_cpu_use_fusion_emitters" in os.environ.get("XLA_FLAGS", ""):
+        return {}
+    return {"xla_cpu_use_fusion_emitters": False}
 
 
 def _portable(targets) -> bool:
