@@ -18,7 +18,7 @@ from ._solve.options import SolverOptions
 from ._solve.problem import rate_power
 from ._solve.results import Collision, ObliqueCollision, Trajectory
 from ._solve.single import collide_oblique_one, collide_one, traced_variant, trajectory_one
-from ._util.arrays import as_array, cast, pad
+from ._util.arrays import as_array, cast, pad, unpad
 from ._util.compiled import compiled
 from ._util.validation import check_finite, check_positive, is_concrete
 
@@ -149,13 +149,11 @@ def collide(
         shape = layout(v0.size, chunk_size, devices, bucketed=True)
         flat = as_array(pad(np.asarray(v0).reshape(-1), shape[0] * shape[1]))
         out = compiled("collide", _collide_all, (model, contact, flat, options, shape, mesh))
-        if flat.size == v0.size and v0.ndim == 1:
-            return out
-        return jtu.tree_map(lambda x: as_array(np.asarray(x)[: v0.size].reshape(v0.shape)), out)
+        return out if flat.size == v0.size and v0.ndim == 1 else unpad(out, v0.size, v0.shape)
     shape = layout(v0.size, chunk_size, devices)
     size = devices * shape[0] * shape[1]
     out = _collide_flat(model, contact, pad(v0.reshape(-1), size), options, shape, mesh)
-    return jtu.tree_map(lambda x: x[: v0.size].reshape(v0.shape), out)
+    return unpad(out, v0.size, v0.shape)
 
 
 def trajectory(
@@ -280,8 +278,7 @@ def collide_oblique(
         size = inputs[0].size
         flat = [as_array(pad(x.reshape(-1), bucketed_size(size))) for x in inputs]
         args = (model, friction, contact, bodies, *flat, options, variant)
-        out = compiled("collide_oblique", _collide_oblique_all, args)
-        return jtu.tree_map(lambda x: as_array(np.asarray(x)[:size].reshape(inputs[0].shape)), out)
+        return unpad(compiled("collide_oblique", _collide_oblique_all, args), size, inputs[0].shape)
     inputs = jnp.broadcast_arrays(v0, *(jnp.asarray(x, v0.dtype) for x in (vt0, spin, spin_b)))
     shape = inputs[0].shape
     flat = [x.reshape(-1) for x in inputs]

@@ -81,6 +81,19 @@ def take(tree, index):
     return jtu.tree_map(one, tree)
 
 
+def unpad(tree, size: int, shape: tuple):
+    """The first `size` rows of every array leaf of `tree` (the results of a batch padded by `pad`),
+    reshaped to `shape`: through numpy where they are concrete (nothing is compiled), `jnp` where
+    traced."""
+
+    def one(x):
+        if isinstance(x, jax.core.Tracer):
+            return x[:size].reshape(shape)
+        return as_array(np.asarray(x)[:size].reshape(shape))
+
+    return jtu.tree_map(one, tree)
+
+
 def cast(tree, dtype):
     """Every array-like leaf of `tree` as a `dtype` array."""
     return jtu.tree_map(lambda x: as_array(x, dtype) if eqx.is_array_like(x) else x, tree)
