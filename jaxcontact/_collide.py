@@ -153,7 +153,7 @@ def collide(
     shape = layout(v0.size, chunk_size, devices)
     size = devices * shape[0] * shape[1]
     out = _collide_flat(model, contact, pad(v0.reshape(-1), size), options, shape, mesh)
-    return unpad(out, v0.size, v0.shape)
+    return jtu.tree_map(lambda x: x[: v0.size].reshape(v0.shape), out)  # kept sharded on a mesh
 
 
 def trajectory(

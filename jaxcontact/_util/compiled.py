@@ -211,8 +211,9 @@ def _compile(fn, leaves, structure, static):
 def compiler_options() -> dict:
     """XLA's options for jaxcontact's own executables (this call's only: JAX's configuration and
     the environment are left as they are). On CPU, XLA's elemental fusion emitters instead of its
-    default MLIR ones: they compile our solves in about two thirds of the time, with steady calls
-    as fast within this machine's noise and the same results to the last bits (docs/startup.md,
+    default MLIR ones: XLA's step of a first call takes about two thirds of the time with them (the
+    whole first call, tracing included, 19-27 % less), steady calls are as fast within this
+    machine's noise, and the results agree to the last bits (docs/startup.md,
     `benchmarks/fusion_emitters.py`). Where `XLA_FLAGS` sets the emitters, that setting is kept."""
     if jax.default_backend() != "cpu" or "xla_cpu_use_fusion_emitters" in os.environ.get("XLA_FLAGS", ""):
         return {}
