@@ -82,16 +82,9 @@ def take(tree, index):
 
 
 def unpad(tree, size: int, shape: tuple):
-    """The first `size` rows of every array leaf of `tree` (the results of a batch padded by `pad`),
-    reshaped to `shape`: through numpy where they are concrete (nothing is compiled), `jnp` where
-    traced."""
-
-    def one(x):
-        if isinstance(x, jax.core.Tracer):
-            return x[:size].reshape(shape)
-        return as_array(np.asarray(x)[:size].reshape(shape))
-
-    return jtu.tree_map(one, tree)
+    """The first `size` rows of every array leaf of `tree` (the concrete results of a batch padded
+    by `pad`), reshaped to `shape`, through numpy: nothing is compiled."""
+    return jtu.tree_map(lambda x: as_array(np.asarray(x)[:size].reshape(shape)), tree)
 
 
 def cast(tree, dtype):

@@ -201,8 +201,10 @@ def _compile(fn, leaves, structure, static):
     lowered = jax.jit(flat).lower(*leaves)
     targets = tuple(sorted(set(re.findall(r"custom_call @(\w+)", lowered.as_text()))))
     options = compiler_options()
+    if not options:
+        return lowered.compile(), out_structure[0], targets
     try:
-        executable = lowered.compile(compiler_options=options) if options else lowered.compile()
+        executable = lowered.compile(compiler_options=options)
     except Exception:  # noqa: BLE001 (an XLA that does not know the option: its defaults)
         executable = lowered.compile()
     return executable, out_structure[0], targets
