@@ -193,8 +193,6 @@ def _check_friction(model, friction) -> None:
             "`jaxcontact.mindlin_stiffness(sphere, wall)` gives it from the two materials; N/m for "
             "'linear_history')"
         )
-    if friction.rolling_mu is not None:
-        raise ValueError("rolling resistance is not in collide_oblique yet: leave `rolling_mu` None")
     gamma = model.exponents()[2]
     damped = not is_concrete(friction.damping) or np.any(np.asarray(friction.damping) != 0)
     if damped and (not isinstance(gamma, (int, float)) or rate_power(gamma) != 1.0):
@@ -232,8 +230,9 @@ def collide_oblique(
 
     The normal force is `model`'s, solved as by [`collide`][] (the tangential force does not act
     on it); the tangential force is `friction`'s spring, dashpot and Coulomb limit on the contact
-    point's slip, in the same solve, with each change between stick and slip an event that ends a
-    segment (docs/oblique.md). Differentiable in every parameter and input, in either mode
+    point's slip, and its rolling resistance (if any) the same on the rolling velocity, in the
+    same solve, with each change between stick and slip an event that ends a segment
+    (docs/oblique.md). Differentiable in every parameter and input, in either mode
     (`jax.grad`, `jax.jacfwd`), by exact forward sensitivities, and batched with `jax.vmap` over
     the broadcast inputs. The spins are about the axis normal to the impact plane; a spin out of
     the plane is outside this model.
@@ -242,8 +241,8 @@ def collide_oblique(
 
     - `model`: the normal force model (its parameters in SI units).
     - `friction`: the [`Friction`][] (μ; the tangential stiffness in Pa for the Mindlin variants,
-        N/m for `"linear_history"`, required here; the damping ratio). Rolling resistance is not
-        supported yet.
+        N/m for `"linear_history"`, required here; the damping ratio; optionally the rolling
+        resistance: μr, kr in N/m, γr in N s/m).
     - `contact`: the [`Contact`][] ([`Contact.sphere_wall`][] or [`Contact.sphere_sphere`][]):
         m* (kg), R* (m), E* (Pa).
     - `v0`: the normal approach speed, m/s, > 0.

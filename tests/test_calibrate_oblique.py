@@ -59,6 +59,28 @@ def test_recovers_the_parameters_from_noiseless_generated_data():
     assert f"tangential mindlin {float(cal.friction.stiffness)!r} 0.0 {float(cal.friction.mu)!r}" in words
 
 
+def test_recovers_mu_beside_a_fixed_rolling_resistance():
+    """With SDS rolling resistance held fixed (μr = 0.02, kr = 1e5 N/m, γr = 0.01 N s/m), μ from
+    noiseless data GENERATED with it; the fitted friction keeps it, and exports it."""
+    rolling = dict(rolling_mu=0.02, rolling_stiffness=1e5, rolling_damping=0.01)
+    data = jc.kharaz_measurements()
+    angle, v = np.asarray(data.angle), float(data.speed)
+    truth = jc.Friction(mu=TRUTH["mu"], stiffness=STIFFNESS, **rolling)
+    model = jc.KuwabaraKono(TRUTH["damping"])
+    out = jc.collide_oblique(model, truth, CONTACT, v * np.cos(angle), v * np.sin(angle), **TIGHT)
+    assert np.all(np.abs(np.asarray(out.impulse_rolling)) > 0)
+    table = np.stack([out.tangential_restitution, out.rebound_angle, -np.asarray(out.spin)])
+    clean = table[np.asarray(data.quantity), np.arange(angle.size)]
+    generated = generated_like(data, clean, 0.0, 0, "generated")
+    start = jc.Friction(mu=0.2, stiffness=STIFFNESS, **rolling)
+    cal = jc.calibrate_oblique(model, start, CONTACT, generated, fit=("mu",), **TIGHT)
+    assert bool(cal.converged)
+    np.testing.assert_allclose(float(cal.friction.mu), TRUTH["mu"], rtol=1e-6)
+    assert float(cal.friction.rolling_mu) == 0.02
+    words = jl.wall_commands(cal.model, ALUMINA, ALUMINA, friction=cal.friction)
+    assert "rolling sds 100000.0 0.01 0.02" in words
+
+
 def test_three_parameters_and_their_standard_errors():
     """μ, the stiffness and Kuwabara-Kono's C from noisy generated data: the truth within 4
     standard errors, and the covariance equal (to 1e-3) to s²·(JᵀJ)⁻¹ with J by central

@@ -136,3 +136,50 @@ def test_1_to_3_normal_impacts(route):
         damped = jc.LinearSpringDashpot(k, 2 * zeta * math.sqrt(k * float(contact.mass)))
     lammps = jl.collision(damped, ball, wall=plane, v0=3.9, steps_per_contact=20_000)
     assert abs(lammps.restitution - 0.5) < TOL
+
+
+def _rolling(mu, g_star, damping):
+    """Friction with SDS rolling resistance: μr = 0.05, kr = 1e6 N/m and the dashpot γr
+    (N s/m), which for these spheres sticks, then slips (spins 0.3-6 rad/s) or slips throughout
+    (21 rad/s)."""
+    return jc.Friction(
+        mu=mu, stiffness=8 * g_star, rolling_mu=0.05, rolling_stiffness=1e6, rolling_damping=damping
+    )
+
+
+@pytest.mark.parametrize("route", ["builtin", "plugin"])
+def test_rolling_resistance_through_lammps(route):
+    """Test 6's aluminium-alloy sphere spinning onto the rigid plane at 0.2 m/s, μ = 0.4, with
+    rolling resistance (e = 1 through LAMMPS's granular route, e = 0.5 through the plugin), and,
+    through the plugin, test 8's sphere spinning onto a large heavy one: `collide_oblique`
+    against LAMMPS's `rolling sds`, spins to 1e-3 of vn/R.
+
+    The rolling dashpot (γr = 30 N s/m) only on the elastic route: beside Tsuji's δ^(1/4)
+    dashpot its force γr·vr0 is above the limit μr·|Fn| = 0 at touch, and the limit grows faster
+    than the spring can follow, so that the exact solution sticks from touch with the spring
+    holding the dashpot's force (`ScaledOblique`). A time step resolves that only as the limit
+    at its first step, like dt^(1/4): at 20,000 steps per contact LAMMPS's first step sticks
+    with the dashpot's whole force, and its spin after the impact differs from the core's by
+    1e-3 of vn/R (docs/oblique.md)."""
+    spins = np.array([0.3, 2.0, 6.0, 21.0])
+    ball, plane = rigid_plane(AL_ALLOY_33)
+    contact = jc.Contact.sphere_wall(ball, plane)
+    e = 1.0 if route == "builtin" else 0.5
+    damping = 0.0 if e == 1.0 else float(jc.Tsuji.from_restitution(e, contact).damping)
+    lammps_model = jc.Hertz() if route == "builtin" else jc.PowerLaw(1.5, 0.25, 1.0, damping)
+    fr = _rolling(0.4, star(ball)[1], 30.0 if route == "builtin" else 0.0)
+    core = jc.collide_oblique(tsuji(damping), fr, contact, 0.2, 0.0, spins, rtol=1e-10)
+    assert np.all(np.abs(np.asarray(core.impulse_rolling)) > 0)
+    for i, w in enumerate(spins):
+        lammps = jl.oblique_collision(lammps_model, ball, wall=plane, v0=0.2, spin=w, friction=fr)
+        _agree(core, i, lammps, 0.2, AL_ALLOY_33.radius)
+    if route == "builtin":
+        return
+    a, b = AL_ALLOY_140, HEAVY
+    contact, bodies = jc.Contact.sphere_sphere(a, b), jc.Bodies.spheres(a, b)
+    damping = float(jc.Tsuji.from_restitution(0.5, contact).damping)
+    fr = _rolling(0.4, star(a, b)[1], 0.0)
+    core = jc.collide_oblique(tsuji(damping), fr, contact, 0.2, 0.0, spins, bodies=bodies, rtol=1e-10)
+    for i, w in enumerate(spins):
+        lammps = jl.oblique_collision(jc.PowerLaw(1.5, 0.25, 1.0, damping), a, b, v0=0.2, spin=w, friction=fr)
+        _agree(core, i, lammps, 0.2, a.radius)

@@ -240,7 +240,14 @@ def test_every_outcome_has_its_fields():
     assert int(captured.outcome) == jc.Outcome.CAPTURED
     assert float(captured.normal.restitution) == 0.0
     assert np.isfinite(float(captured.normal.restitution_no_attraction))
-    for name in ("tangential_restitution", "spin", "rebound_angle", "stick_time", "impulse_tangential"):
+    for name in (
+        "tangential_restitution",
+        "spin",
+        "rebound_angle",
+        "stick_time",
+        "impulse_tangential",
+        "impulse_rolling",
+    ):
         assert np.isnan(float(getattr(captured, name))), name
     exhausted = jc.collide_oblique(jc.Hertz(), friction, contact, 1.0, 0.5, max_steps=3)
     assert int(exhausted.outcome) == jc.Outcome.EXHAUSTED
@@ -278,14 +285,6 @@ def test_bad_input():
     contact, friction = _chung_ooi_test_4()
     with pytest.raises(ValueError, match="stiffness"):
         jc.collide_oblique(jc.Hertz(), jc.Friction(mu=0.3), contact, 1.0, 0.5)
-    with pytest.raises(ValueError, match="rolling"):
-        jc.collide_oblique(
-            jc.Hertz(),
-            jc.Friction(mu=0.3, stiffness=1e10, rolling_mu=0.1, rolling_stiffness=1.0),
-            contact,
-            1.0,
-            0.5,
-        )
     with pytest.raises(ValueError, match="tangential dashpot"):
         jc.collide_oblique(
             jc.NonNewtonianDashpot(1e3, 0.5),

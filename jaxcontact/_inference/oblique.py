@@ -199,8 +199,6 @@ def _check(fit, friction, data):
         raise TypeError(f"`data` must be a jaxcontact.ObliqueMeasurements, got {type(data).__name__}")
     if not isinstance(friction, Friction) or friction.stiffness is None:
         raise ValueError("`friction` must be a jaxcontact.Friction with its `stiffness` (the starting point)")
-    if friction.rolling_mu is not None:
-        raise ValueError("rolling resistance is not in collide_oblique yet: leave `rolling_mu` None")
     unknown = [name for name in fit if name not in FITTABLE]
     if unknown or not fit or len(set(fit)) != len(fit):
         raise ValueError(f"`fit` must name some of {FITTABLE}, each once, got {fit!r}")
@@ -244,7 +242,8 @@ def calibrate_oblique(
 
     - `model`: the normal force model (SI units), and the start of its damping if it is fitted.
     - `friction`: the [`Friction`][jaxcontact.Friction] (its variant, and the start of μ and of
-        the stiffness, in Pa for Mindlin's, N/m for `"linear_history"`).
+        the stiffness, in Pa for Mindlin's, N/m for `"linear_history"`; a rolling resistance in
+        it is held fixed).
     - `contact`: the [`Contact`][jaxcontact.Contact] of the sphere and the wall.
     - `data`: the [`ObliqueMeasurements`][jaxcontact.ObliqueMeasurements] (incidence angles in
         rad, the speed in m/s; e.g. [`kharaz_measurements`][jaxcontact.kharaz_measurements]).

@@ -157,6 +157,31 @@ class Bodies(eqx.Module):
         b = 0.0 if self.radius_b is None else gain(self.mass_b, self.radius_b)
         return gain(self.mass_a, self.radius_a), b
 
+    def rolling_velocity(self, spin_a, spin_b, radius):
+        """R*·(ω_b - ω_a): the rolling velocity of the contact, m/s, for the effective radius
+        R* = `radius` (m) and the spins in rad/s (signed as for `rolling_slip`: the rolling
+        resistance resists their difference; a wall's spin is 0)."""
+        return radius * ((0.0 if self.radius_b is None else spin_b) - spin_a)
+
+    def rolling_factors(self, mass, radius):
+        """(χsr, χrr): how the contact point's slip velocity and the rolling velocity change with
+        the rolling resistance's force impulse Jr, in units of Jr/m* (and the rolling velocity with
+        the tangential impulse J, by χsr): χsr = -m*·R*·(R_a/I_a - R_b/I_b) and
+        χrr = m*·R*²·(1/I_a + 1/I_b), for m* = `mass` (kg) and R* = `radius` (m); dimensionless
+        (-5/2 and 5/2 for a sphere on a wall, 0 and 5/8 for two equal spheres)."""
+        gain_a, gain_b = self.spin_gain()  # R/I
+        b_radius = 1.0 if self.radius_b is None else self.radius_b
+        coupling = -mass * radius * (gain_a - gain_b)
+        rolling = mass * radius**2 * (gain_a / self.radius_a + gain_b / b_radius)
+        return coupling, rolling
+
+    def rolling_spin_gain(self, radius):
+        """(dω_a/dJr, dω_b/dJr): each body's change of spin per unit impulse Jr of the rolling
+        resistance's force, in rad s^-1 per N s (∓R*/I, R* = `radius` in m); 0 for a wall."""
+        gain_a, gain_b = self.spin_gain()
+        b = 0.0 if self.radius_b is None else radius * gain_b / self.radius_b
+        return -radius * gain_a / self.radius_a, b
+
     def slip_factor(self, mass):
         """χ = 1 + m*·(R_a²/I_a + R_b²/I_b): how much faster the contact point's slip changes than
         the centres' relative tangential velocity, for the effective mass m* = `mass` (kg);

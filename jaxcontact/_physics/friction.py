@@ -34,10 +34,12 @@ class Friction(eqx.Module):
     slips and the spring keeps the force that carries the limit. The dashpot is `damping` times
     the normal one's law applied to the slip velocity vs: xt·C·δ^β·sign(vs)|vs|^γ (for a linear
     dashpot, γ = 1, LAMMPS's `xt`). The rolling resistance (LAMMPS's `sds`) is a spring and
-    dashpot on the rolling displacement, limited to μr·|Fn|, with the torque R*·n×Fr; it is
-    exported to LAMMPS, and not in [`collide_oblique`][jaxcontact.collide_oblique] yet.
+    dashpot on the rolling displacement, Fr = −kr·ξr − γr·vr with vr = R*·(ω_b − ω_a), limited
+    to μr·|Fn| in the same way, with the torque R*·n×Fr; [`collide_oblique`][jaxcontact.collide_oblique]
+    simulates it and the LAMMPS export writes it (docs/oblique.md).
 
-    A PyTree: `jax.grad` and `jax.vmap` work over `mu`, `stiffness` and `damping`.
+    A PyTree: `jax.grad` and `jax.vmap` work over `mu`, `stiffness`, `damping` and the rolling
+    resistance's three.
 
     **Arguments:**
 

@@ -37,10 +37,9 @@ from .phases import (
 )
 from .problem import ScaledCollision
 from .segment import error_norm, integrate_segment, SegmentEnd
-from .tangential import Mode, NORMAL_PARAMETERS, ScaledOblique, TANGENTIAL_PARAMETERS
+from .tangential import Mode, NORMAL_PARAMETERS, ROLLING_PARAMETERS, ScaledOblique, TANGENTIAL_PARAMETERS
 
-PARAMETERS = NORMAL_PARAMETERS + TANGENTIAL_PARAMETERS
-_STATE = 5
+PARAMETERS = NORMAL_PARAMETERS + TANGENTIAL_PARAMETERS + ROLLING_PARAMETERS
 # The most segments a collision may take: the four phases and this many transitions between
 # stick and slip (and backward segments). Beyond it the solve is EXHAUSTED.
 MAX_SEGMENTS = 32
@@ -48,11 +47,13 @@ MAX_SEGMENTS = 32
 
 class ScaledObliqueCollision(eqx.Module):
     """The dimensionless outcome of an oblique solve: the normal [`ScaledCollision`][], and the
-    tangential impulse J (m*·v0) and slip velocity at the end (v0), and the times in stick and
-    in slip (T). NaN where the collision did not separate (no rebound), or failed."""
+    tangential impulse J (m*·v0) and slip velocity at the end (v0), the rolling resistance's
+    impulse Jr (m*·v0; 0 without it), and the times in stick and in slip (T). NaN where the
+    collision did not separate (no rebound), or failed."""
 
     normal: ScaledCollision
     impulse: Float[Array, ""]
+    rolling_impulse: Float[Array, ""]
     slip_end: Float[Array, ""]
     stick_time: Float[Array, ""]
     slip_time: Float[Array, ""]
@@ -60,8 +61,9 @@ class ScaledObliqueCollision(eqx.Module):
 
 
 def _condition_values(problem: ScaledOblique, mode: Mode, slack, held=False):
-    """The four float event conditions of a segment as one function of (s, y), returning them
-    stacked: the normal phase's two and the mode's two tangential ones, each positive where the
+    """The float event conditions of a segment as one function of (s, y), returning them
+    stacked: the normal phase's two and the mode's tangential ones (two, and two more for the
+    rolling resistance), each positive where the
     segment may go on and falling to 0 at its event (the tangential ones computed together, once).
     With `held`, the tangential ones are held at 1 (see `_held`)."""
     default = jnp.result_type(float)
@@ -153,7 +155,7 @@ def _integrate(sens, conditions, mode, s, s_end, y, S, go, options, dtype) -> Se
         field, y0 = (lambda s, y, args: problem.field(s, y, mode)), y
         wrap = lambda g: lambda t, y, args, **kw: g(t, y)  # noqa: E731
     one = jnp.ones_like(problem.normal.p)
-    weight = jnp.stack([one, one, jnp.asarray(problem.normal.p), one, one])  # (t, w, z, h, J)
+    weight = jnp.stack([one, one, jnp.asarray(problem.normal.p)] + [one] * (problem.size - 3))  # z by p
     return integrate_segment(
         field, y0, [wrap(g) for g in conditions], s, s_end, go, options, dtype, error_norm(weight, bool(k))
     )
@@ -166,7 +168,7 @@ class _Carry(eqx.Module):
     ds: Array  # ... and of its s, (k,)
     mode: Mode
     go: Array
-    fresh: Array  # the last segment ended a phase
+    fresh: Array  # per channel (sliding, rolling): may change mode at once (a phase just began)
     points: Array
     jacs: Array
     fired: Array
@@ -202,9 +204,11 @@ def _segment(ctx: "_Context", c: _Carry) -> _Carry:
     held = _held(problem, phase, y, slack)
     # A phase that starts in a mode its tangential conditions rule out (beyond rounding)
     # changes mode where it starts: at the turn to attraction, where |f| starts to grow again
-    # and a slip stops at once.
-    t_start = jnp.stack(problem.conditions(y, mode))
-    flips_at_once = c.go & c.fresh & ~held & ~turns_at_once & ~separates_at_once & (jnp.min(t_start) < -slack)
+    # and a slip stops at once. Each channel (the sliding friction, the rolling resistance)
+    # once per phase: a segment each, at the same point.
+    eligible = jnp.repeat(c.fresh[: 2 if problem.rolling else 1], 2)  # per condition
+    t_start = jnp.where(eligible, jnp.stack(problem.conditions(y, mode)), jnp.inf)
+    flips_at_once = c.go & ~held & ~turns_at_once & ~separates_at_once & (jnp.min(t_start) < -slack)
     at_once = turns_at_once | separates_at_once | flips_at_once
     values_of = lambda pr: _condition_values(pr, mode, slack, held)  # noqa: E731
     conditions = (_earliest(values_of(problem), c.s), capture_condition(bound, phase, dtype))
@@ -217,18 +221,21 @@ def _segment(ctx: "_Context", c: _Carry) -> _Carry:
     values = values_of(problem)(end.s, end.y)
     first = jnp.argmin(values)
     event = end.mask[0]
-    which = (jnp.arange(4) == first) & event
+    count = values.shape[0]
+    which = (jnp.arange(count) == first) & event
     which = jnp.select(
         [turns_at_once, separates_at_once, flips_at_once],
         [
-            jnp.array([True, False, False, False]),
-            jnp.array([False, True, False, False]),
-            jnp.concatenate([jnp.array([False, False]), jnp.arange(2) == jnp.argmin(t_start)]),
+            jnp.arange(count) == 0,
+            jnp.arange(count) == 1,
+            jnp.arange(count) == 2 + jnp.argmin(t_start),
         ],
         which,
     )
     normal_hit = which[0] | which[1]
-    flips = which[2] | which[3]
+    slides = which[2] | which[3]  # the sliding friction changes mode
+    rolls = jnp.any(which[4:])  # the rolling resistance does (False without it)
+    flips = slides | rolls
     both = (phase == 0) & (end.y[2] <= 0)
     completes = ~flips  # the phase ends here (or did not run)
     y_end = jnp.where(run, end.y, y)
@@ -260,10 +267,14 @@ def _segment(ctx: "_Context", c: _Carry) -> _Carry:
     at_max = jnp.where(completes & (phase == 0), hit & skip_next, c.at_max)
     new_phase = jnp.where(completes, phase + 1, phase)
     # The mode after the segment (stick to slip: σ = +1 where ft reached +μ|f|), and the
-    # resets of the history.
-    new_stick = jnp.where(flips, ~mode.stick, mode.stick)
-    new_sigma = jnp.where(flips & mode.stick, jnp.where(which[2], 1.0, -1.0), mode.sigma)
-    unstick = flips & ~mode.stick
+    # resets of the histories.
+    new_stick = jnp.where(slides, ~mode.stick, mode.stick)
+    new_sigma = jnp.where(slides & mode.stick, jnp.where(which[2], 1.0, -1.0), mode.sigma)
+    unstick = slides & ~mode.stick
+    rolling_flip = rolls & mode.rolling_stick
+    new_rolling_stick = jnp.where(rolls, ~mode.rolling_stick, mode.rolling_stick)
+    new_rolling_sigma = jnp.where(rolling_flip, jnp.where(which[4], 1.0, -1.0), mode.rolling_sigma)
+    rolling_unstick = rolls & ~mode.rolling_stick
     unloads = completes & go_next & (new_phase == 2)
 
     def reset(yy, pr):
@@ -272,7 +283,11 @@ def _segment(ctx: "_Context", c: _Carry) -> _Carry:
             # Into unloading: h → h/a (a > 0 at maximum overlap).
             a = jnp.sqrt(pr.normal.overlap(yy[1]))
             h = jnp.where(unloads & rescaled, h / jnp.where(a > 0, a, 1.0), h)
-        return yy.at[3].set(h)
+        yy = yy.at[3].set(h)
+        if pr.rolling:
+            carried = pr.rolling_history_in_slip(yy, phase, mode.rolling_sigma)
+            yy = yy.at[5].set(jnp.where(rolling_unstick, carried, yy[5]))
+        return yy
 
     y_next, T_next = sens.reset(reset, y_end, S_end)
     return _Carry(
@@ -280,9 +295,9 @@ def _segment(ctx: "_Context", c: _Carry) -> _Carry:
         y=y_next,
         T=T_next,
         ds=ds_end,
-        mode=Mode(new_phase, new_stick, new_sigma),
+        mode=Mode(new_phase, new_stick, new_sigma, new_rolling_stick, new_rolling_sigma),
         go=jnp.where(completes, go_next, c.go) & ~end.failed,
-        fresh=completes,
+        fresh=jnp.where(completes, jnp.ones(2, bool), c.fresh & flips_at_once & ~jnp.array([slides, rolls])),
         points=points,
         jacs=jacs,
         fired=fired,
@@ -307,19 +322,29 @@ def _run(problem: ScaledOblique, options, dtype, names: tuple):
     s_max = 2 * jnp.asarray(options.max_scaled_time, dtype) + 16
 
     ctx = _Context(sens, bound, slack, s_max, problem.rescaled, options, dtype)
-    stick, sigma = problem.start()
-    start = jnp.array([0.0, 0.0, 1.0, 0.0, 0.0], dtype)
+    stick, sigma, rolling_stick, rolling_sigma = problem.start()
+    size = problem.size
+    # The state at touch and its sensitivities (the rolling history may start from the
+    # parameters: `ScaledOblique.initial_state`).
+    zero = jnp.zeros((size, k), dtype)
+    start, T0 = sens.reset(lambda y, pr: pr.initial_state(dtype), jnp.zeros(size, dtype), zero)
     false = jnp.array(False)
     init = _Carry(
         s=jnp.zeros((), dtype),
         y=start,
-        T=jnp.zeros((_STATE, k), dtype),
+        T=T0,
         ds=jnp.zeros(k, dtype),
-        mode=Mode(jnp.zeros((), jnp.int32), stick, jnp.asarray(sigma, dtype)),
+        mode=Mode(
+            jnp.zeros((), jnp.int32),
+            stick,
+            jnp.asarray(sigma, dtype),
+            rolling_stick,
+            jnp.asarray(rolling_sigma, dtype),
+        ),
         go=jnp.array(True),
-        fresh=false,
+        fresh=jnp.zeros(2, bool),
         points=jnp.tile(start, (4, 1)),
-        jacs=jnp.zeros((4, _STATE, k), dtype),
+        jacs=jnp.zeros((4, size, k), dtype),
         fired=jnp.zeros(4, bool),
         steps=jnp.zeros((), jnp.int32),
         at_max=false,
@@ -368,12 +393,13 @@ def _solve_plain(problem, options, dtype):
 def _assemble(problem, ends, points, times, transitions, atol):
     normal = normal_outcome(problem.normal, ends, points[:, :3], atol)
     attracted = ends.fired[2] & ends.attracted
-    J = jnp.where(attracted, points[3, 4], points[2, 4])
+    end = jnp.where(attracted, points[3], points[2])
     rebound = lambda x: jnp.where(normal.outcome == Outcome.SEPARATED, x, jnp.nan)  # noqa: E731
     return ScaledObliqueCollision(
         normal=normal,
-        impulse=rebound(J),
-        slip_end=rebound(problem.slip_velocity(J)),
+        impulse=rebound(end[4]),
+        rolling_impulse=rebound(end[6] if problem.rolling else jnp.zeros_like(end[4])),
+        slip_end=rebound(problem.slip_velocity(end)),
         stick_time=rebound(times[0]),
         slip_time=rebound(times[1]),
         transitions=transitions,
@@ -389,7 +415,13 @@ def _solve(problem, options, dtype):
 def _solve_jvp(primals, tangents, dtype):
     problem, options = primals
     t_problem = tangents[0]
-    names = tuple(n for n in PARAMETERS if t_problem is not None and _tangent_of(t_problem, n) is not None)
+    names = tuple(
+        n
+        for n in PARAMETERS
+        if t_problem is not None
+        and _tangent_of(t_problem, n) is not None
+        and _parameter(problem, n) is not None
+    )
     _, atol, _ = options.tolerances(dtype)
     if not names:
         return _solve_plain(problem, options, dtype), None

@@ -131,8 +131,11 @@ class ObliqueCollision(eqx.Module):
     - `rebound_angle_contact`: atan2(vs_end, e·v0) at the contact point, rad.
     - `impulse_tangential`: the tangential impulse J on body a, N s (b takes -J; negative
         against a slip in the direction of vt0). Each sphere's own centre velocity changes by J/m.
+    - `impulse_rolling`: the impulse of the rolling resistance's force Fr, N s (0 without
+        [`Friction`][jaxcontact.Friction]'s `rolling_mu`). Its torque R*·n×Fr turns body a's
+        spin by -R*·Jr/I_a and body b's by +R*·Jr/I_b, and moves neither centre.
     - `stick_time`, `slip_time`: how long the contact stuck and slipped, s (together the contact
-        time).
+        time; the sliding friction's stick and slip, not the rolling resistance's).
     - `transitions`: the number of changes between stick and slip. (A change within rounding of
         the instant where μ|Fn| falls to 0, at separation or the turn to attraction, may count
         once more or less as the last bits fall; it lasts ~0 and moves no other field.)
@@ -151,6 +154,7 @@ class ObliqueCollision(eqx.Module):
     rebound_angle: Float[Array, "*batch"]
     rebound_angle_contact: Float[Array, "*batch"]
     impulse_tangential: Float[Array, "*batch"]
+    impulse_rolling: Float[Array, "*batch"]
     stick_time: Float[Array, "*batch"]
     slip_time: Float[Array, "*batch"]
     transitions: Int[Array, "*batch"]

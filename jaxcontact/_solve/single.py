@@ -105,6 +105,19 @@ def oblique_problem_of(
     chi = bodies.slip_factor(contact.mass)
     tangential = friction.tangential if variant is None else TRACED
     problem = ScaledOblique(normal, friction.mu, kappa, friction.damping, slip, chi, tangential, variant)
+    if friction.rolling_mu is None:
+        return problem, s
+    # The rolling spring in m*·v0²/D per D, its dashpot per v0, and vr0 in v0 (docs/oblique.md).
+    coupling, rolling_chi = bodies.rolling_factors(contact.mass, contact.radius)
+    problem = dataclasses.replace(
+        problem,
+        rolling_mu=friction.rolling_mu,
+        rolling_kappa=friction.rolling_stiffness * s.length**2 / energy,
+        rolling_damping=friction.rolling_damping * s.length / (contact.mass * v),
+        rolling_slip=bodies.rolling_velocity(*spins, contact.radius) / v,
+        coupling=coupling,
+        rolling_chi=rolling_chi,
+    )
     return problem, s
 
 
@@ -131,6 +144,8 @@ def collide_oblique_one(
     vn_end = normal.restitution * v0
     impulse = s.momentum * out.impulse
     gain_a, gain_b = bodies.spin_gain()
+    rolling = s.momentum * out.rolling_impulse
+    rolling_a, rolling_b = bodies.rolling_spin_gain(contact.radius)
     ratio = lambda a, b: jnp.where(b != 0, a / jnp.where(b != 0, b, 1.0), jnp.nan)  # noqa: E731
     return ObliqueCollision(
         normal=normal,
@@ -138,11 +153,12 @@ def collide_oblique_one(
         tangential_restitution_contact=nan(ratio(vs_end, vs0)),
         tangential_velocity=nan(vt_end),
         slip_velocity=nan(vs_end),
-        spin=nan(spins[0] + gain_a * impulse),
-        spin_b=nan(spins[1] + gain_b * impulse),
+        spin=nan(spins[0] + gain_a * impulse + rolling_a * rolling),
+        spin_b=nan(spins[1] + gain_b * impulse + rolling_b * rolling),
         rebound_angle=nan(jnp.arctan2(vt_end, vn_end)),
         rebound_angle_contact=nan(jnp.arctan2(vs_end, vn_end)),
         impulse_tangential=nan(impulse),
+        impulse_rolling=nan(rolling),
         stick_time=nan(s.time * out.stick_time),
         slip_time=nan(s.time * out.slip_time),
         transitions=out.transitions,
