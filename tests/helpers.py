@@ -321,3 +321,16 @@ def generated_like(data, clean, noise: float, seed: int, source: str):
     value = np.asarray(clean) + noise * np.asarray(data.sigma) * rng.standard_normal(np.size(clean))
     same = dict(speed=data.speed, angle=data.angle, quantity=data.quantity, sigma=data.sigma)
     return jc.ObliqueMeasurements(value=value, source=source, **same)
+
+
+def central_columns(f, x, h=1e-6):
+    """Central differences of `f` (rows of parameters `x`, shape (n, p), to outputs (n, ...)) in
+    each column of `x`, with the step h·max(1, |x|): shape (n, ..., p)."""
+    cols = []
+    for i in range(x.shape[-1]):
+        step = h * np.maximum(1.0, np.abs(x[:, i]))
+        up, down = x.copy(), x.copy()
+        up[:, i] += step
+        down[:, i] -= step
+        cols.append((np.asarray(f(up)) - np.asarray(f(down))) / (2 * step[:, None]))
+    return np.stack(cols, axis=-1)

@@ -16,6 +16,7 @@ import numpy as np
 from oblique_reference import oblique_reference
 import pytest
 
+from helpers import central_columns
 import jaxcontact as jc
 from jaxcontact._solve.oblique import solve_oblique
 from jaxcontact._solve.options import SolverOptions
@@ -159,17 +160,6 @@ ENDS = np.array(
 )
 
 
-def _central(f, x, h=1e-6):
-    cols = []
-    for i in range(x.shape[-1]):
-        step = h * np.maximum(1.0, np.abs(x[:, i]))
-        up, down = x.copy(), x.copy()
-        up[:, i] += step
-        down[:, i] -= step
-        cols.append((np.asarray(f(jnp.asarray(up))) - np.asarray(f(jnp.asarray(down)))) / (2 * step[:, None]))
-    return np.stack(cols, axis=-1)
-
-
 PARAMETER_COLUMNS = [2, 3, 4, 5, 6]  # Λ, μ, κ, xt, us0 (the exponents are fixed here)
 
 
@@ -178,7 +168,8 @@ def _forward_and_central(variant):
     """(x, the forward-mode Jacobian, central differences), at rtol 1e-12, at the cases and the
     ends, for `variant`: computed once (two tests use mindlin's)."""
     x = np.concatenate([CASES, ENDS])
-    return x, np.asarray(_jacobian(variant, 1e-12)(jnp.asarray(x))), _central(_solve(variant, 1e-12), x)
+    central = central_columns(lambda y: _solve(variant, 1e-12)(jnp.asarray(y)), x)
+    return x, np.asarray(_jacobian(variant, 1e-12)(jnp.asarray(x))), central
 
 
 @pytest.mark.parametrize("variant", VARIANTS)

@@ -17,6 +17,7 @@ import numpy as np
 from oblique_reference import oblique_reference, Rolling
 import pytest
 
+from helpers import central_columns
 import jaxcontact as jc
 from jaxcontact._solve.oblique import solve_oblique
 from jaxcontact._solve.options import SolverOptions
@@ -52,6 +53,14 @@ ENDS = np.array(
         [1.5, 0.5, 0.3, 0.2, 1.2, 0.3, 0.4, 1.0, 1e-4, 1.0, 0.0, -0.2, *WALL],
         [1.5, 1.0, 0.05, 0.3, 1.2, 0.0, 0.3, 1.0, 5.0, 2.0, 0.0, 0.0, *WALL],
         [1.5, 0.5, 0.3, 0.2, 1.2, 0.3, 0.4, 1.0, 0.1, 1.0, 1.0, -0.2, *WALL],
+    ]
+)
+# The normal model's ends, for the derivatives (the reference's dashpot is linear in u): the
+# power-law index n = 0.05, and heavy damping (Λ = 1.5), with a rolling dashpot on.
+NORMAL_ENDS = np.array(
+    [
+        [1.5, 1.0, 0.3, 0.2, 1.2, 0.0, 0.4, 0.05, 0.05, 2.0, 0.02, -0.2, *WALL],
+        [1.5, 1.0, 1.5, 0.3, 1.2, 0.0, 0.4, 1.0, 0.05, 2.0, 0.02, -0.2, *WALL],
     ]
 )
 FIELDS = ("restitution", "impulse", "slip_end", "stick_time", "slip_time", "rolling_impulse")
@@ -121,21 +130,11 @@ def test_against_scipy(variant):
     assert np.all(np.abs(got[:, 5]) > 1e-2 * x[:, 8])
 
 
-def _central(f, x, h=1e-6):
-    cols = []
-    for i in range(x.shape[-1]):
-        step = h * np.maximum(1.0, np.abs(x[:, i]))
-        up, down = x.copy(), x.copy()
-        up[:, i] += step
-        down[:, i] -= step
-        cols.append((np.asarray(f(jnp.asarray(up))) - np.asarray(f(jnp.asarray(down)))) / (2 * step[:, None]))
-    return np.stack(cols, axis=-1)
-
-
 @functools.cache
 def _forward_and_central(variant):
-    x = np.concatenate([CASES, ENDS])
-    return x, np.asarray(_solve(variant, "forward")(jnp.asarray(x))), _central(_solve(variant), x)
+    x = np.concatenate([CASES, ENDS, NORMAL_ENDS])
+    central = central_columns(lambda y: _solve(variant)(jnp.asarray(y)), x)
+    return x, np.asarray(_solve(variant, "forward")(jnp.asarray(x))), central
 
 
 def _compare(got, want, keep, what):
@@ -222,13 +221,16 @@ def test_no_rolling_resistance_at_mu_r_zero():
 
 
 def test_captured_and_bad_input():
-    """A captured collision has NaN in every tangential float field, Jr included; a rolling
-    stiffness without μr is refused."""
+    """A captured collision has NaN in every tangential float field, Jr included, and so has an
+    exhausted one; a rolling stiffness without μr is refused."""
     ball, plane = rigid_plane(ALUMINA)
     fr = dataclasses.replace(_friction(0.3, 0.05), stiffness=jnp.asarray(8 * star(ball)[1]))
     contact = jc.Contact.sphere_wall(ball, plane)
     out = jc.collide_oblique(jc.LinearSpringDashpot(1e6, 50.0), fr, contact, 1.0, 0.5, 5.0)
     assert int(out.outcome) == jc.Outcome.CAPTURED
     assert np.isnan(out.impulse_rolling) and np.isnan(out.spin)
+    exhausted = jc.collide_oblique(jc.Hertz(), fr, contact, 1.0, 0.5, 5.0, max_steps=3)
+    assert int(exhausted.outcome) == jc.Outcome.EXHAUSTED
+    assert np.isnan(exhausted.impulse_rolling) and np.isnan(exhausted.spin)
     with pytest.raises(ValueError, match="rolling_stiffness"):
         jc.Friction(mu=0.3, stiffness=1.0, rolling_stiffness=1e5)
