@@ -1,6 +1,7 @@
 """The cost of friction (issue 34, item 5): `collide_oblique` against `collide` on the same normal
 impacts, batched, in one run: compile seconds and the steady median µs per collision, forward
-and `jax.jacfwd` in (μ, the incidence angle), and the ratio (target ≤ 2×).
+and `jax.jacfwd` in (μ, the incidence angle), and the ratio (target ≤ 2×); and the forward
+solve with SDS rolling resistance.
 
 Kuwabara-Kono on Chung & Ooi's alumina (E = 380 GPa, ν = 0.23, ρ = 4000 kg/m³, R = 2.5 mm),
 3.9 m/s, 1024 incidence angles from 2° to 89°, μ = 0.092, Mindlin's spring.
@@ -44,6 +45,15 @@ def main() -> None:
         return jc.collide_oblique(model, friction, contact, V * jnp.cos(th), V * jnp.sin(th)).rebound_angle
 
     oblique = jax.jit(lambda th: oblique_of(th, jnp.asarray(0.092)))
+    # The same with SDS rolling resistance (μr = 0.05, kr = 1e4 N/m, no rolling dashpot).
+    rolling_friction = jc.Friction(mu=0.092, stiffness=stiffness, rolling_mu=0.05, rolling_stiffness=1e4)
+    rolling = jax.jit(
+        lambda th: (
+            jc.collide_oblique(
+                model, rolling_friction, contact, V * jnp.cos(th), V * jnp.sin(th)
+            ).rebound_angle
+        )
+    )
     normal_jac = jax.jit(
         jax.vmap(
             jax.jacfwd(
@@ -61,6 +71,7 @@ def main() -> None:
         ("collide_oblique, forward", oblique, (theta,)),
         ("collide, jacfwd (angle, speed)", normal_jac, (theta, jnp.asarray(1.0))),
         ("collide_oblique, jacfwd (angle, mu)", oblique_jac, (theta, jnp.asarray(0.092))),
+        ("collide_oblique with rolling resistance, forward", rolling, (theta,)),
     ):
         start = time.perf_counter()
         jax.block_until_ready(fn(*args))
@@ -73,6 +84,10 @@ def main() -> None:
         f"ratio oblique/normal, forward: {rows[1][2] / rows[0][2]:.2f}x steady, "
         f"{rows[1][1] / rows[0][1]:.2f}x compile; jacfwd: {rows[3][2] / rows[2][2]:.2f}x steady, "
         f"{rows[3][1] / rows[2][1]:.2f}x compile"
+    )
+    log.say(
+        f"rolling resistance: {rows[4][2] / rows[1][2]:.2f}x the oblique forward steady, "
+        f"{rows[4][2] / rows[0][2]:.2f}x the normal; {rows[4][1] / rows[1][1]:.2f}x the oblique compile"
     )
     log.append()
 

@@ -136,9 +136,10 @@ class ObliqueCollision(eqx.Module):
         spin by -R*·Jr/I_a and body b's by +R*·Jr/I_b, and moves neither centre.
     - `stick_time`, `slip_time`: how long the contact stuck and slipped, s (together the contact
         time; the sliding friction's stick and slip, not the rolling resistance's).
-    - `transitions`: the number of changes between stick and slip. (A change within rounding of
-        the instant where μ|Fn| falls to 0, at separation or the turn to attraction, may count
-        once more or less as the last bits fall; it lasts ~0 and moves no other field.)
+    - `transitions`: the number of changes between stick and slip, the sliding friction's and
+        the rolling resistance's together. (A change within rounding of the instant where μ|Fn|
+        falls to 0, at separation or the turn to attraction, may count once more or less as the
+        last bits fall; it lasts ~0 and moves no other field.)
     - `outcome`: the normal collision's [`Outcome`][jaxcontact.Outcome] (int32). Where it did not
         separate every tangential float field is NaN: a captured sphere stays on the wall, with no
         rebound to measure.
