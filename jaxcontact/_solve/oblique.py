@@ -5,18 +5,20 @@ segment, and exact derivatives by forward sensitivities.
 **Segments.** A `lax.while_loop` runs segments of one compiled `diffeqsolve`. Each ends at the
 first of: its normal phase's events (as in `phases.py`), the tangential transition of its mode
 (stick to slip where |ft| reaches μ|f|, slip to stick where the spring would unload below the
-limit), a certain capture or the time budget. A normal event advances the phase; a tangential one
-flips the mode and leaves the phase. No segment integrates across a transition or the turn.
+limit), the same for the rolling resistance where it acts, a certain capture or the time budget.
+A normal event advances the phase; a tangential one flips its channel's mode and leaves the
+phase. No segment integrates across a transition or the turn. A phase that starts in a mode its
+conditions rule out (a slip at the turn to attraction, where |f| grows again) changes it where it
+starts, in a segment of no length, once per channel.
 
 **Two events in one step.** diffrax ends a step at the first condition listed that changed sign
-in it, not at the earliest. The normal conditions are listed first; where a tangential condition
-is found past its root at a normal event (it crossed earlier in the same step), the phase is not
-advanced and a backward segment runs from there, with only the tangential conditions, to the
-transition, from which the solve goes on in the new mode (and meets the normal event again).
+in it, not at the earliest. So a segment's conditions reach diffrax as one, their minimum
+(`_earliest`), and the one nearest 0 where the segment ended says which it was.
 
 **Resets.** At a slip-to-stick transition the history becomes the one that carries the slip force
-(`ScaledOblique.history_in_slip`); where the rescaled variants start to unload, h → h/a. The
-sensitivities go through both maps.
+(`ScaledOblique.history_in_slip`, `rolling_history_in_slip`); where the rescaled variants start
+to unload, h → h/a. The sensitivities go through these maps, and through the state at touch
+(`ScaledOblique.initial_state`).
 """
 
 import equinox as eqx
@@ -41,7 +43,7 @@ from .tangential import Mode, NORMAL_PARAMETERS, ROLLING_PARAMETERS, ScaledObliq
 
 PARAMETERS = NORMAL_PARAMETERS + TANGENTIAL_PARAMETERS + ROLLING_PARAMETERS
 # The most segments a collision may take: the four phases and this many transitions between
-# stick and slip (and backward segments). Beyond it the solve is EXHAUSTED.
+# stick and slip, of both channels together. Beyond it the solve is EXHAUSTED.
 MAX_SEGMENTS = 32
 
 
@@ -63,9 +65,9 @@ class ScaledObliqueCollision(eqx.Module):
 def _condition_values(problem: ScaledOblique, mode: Mode, slack, held=False):
     """The float event conditions of a segment as one function of (s, y), returning them
     stacked: the normal phase's two and the mode's tangential ones (two, and two more for the
-    rolling resistance), each positive where the
-    segment may go on and falling to 0 at its event (the tangential ones computed together, once).
-    With `held`, the tangential ones are held at 1 (see `_held`)."""
+    rolling resistance), each positive where the segment may go on and falling to 0 at its event
+    (the tangential ones computed together, once). With `held`, the tangential ones are held at
+    1 (see `_held`)."""
     default = jnp.result_type(float)
     normal_one, normal_two = phase_conditions(problem.normal, mode.phase, slack)
 
@@ -271,9 +273,9 @@ def _segment(ctx: "_Context", c: _Carry) -> _Carry:
     new_stick = jnp.where(slides, ~mode.stick, mode.stick)
     new_sigma = jnp.where(slides & mode.stick, jnp.where(which[2], 1.0, -1.0), mode.sigma)
     unstick = slides & ~mode.stick
-    rolling_flip = rolls & mode.rolling_stick
+    rolling_slips = rolls & mode.rolling_stick
     new_rolling_stick = jnp.where(rolls, ~mode.rolling_stick, mode.rolling_stick)
-    new_rolling_sigma = jnp.where(rolling_flip, jnp.where(which[4], 1.0, -1.0), mode.rolling_sigma)
+    new_rolling_sigma = jnp.where(rolling_slips, jnp.where(which[4], 1.0, -1.0), mode.rolling_sigma)
     rolling_unstick = rolls & ~mode.rolling_stick
     unloads = completes & go_next & (new_phase == 2)
 
