@@ -243,6 +243,7 @@ def test_every_outcome_has_its_fields():
     exhausted = jc.collide_oblique(jc.Hertz(), friction, contact, 1.0, 0.5, max_steps=3)
     assert int(exhausted.outcome) == jc.Outcome.EXHAUSTED
     assert np.isnan(float(exhausted.normal.restitution)) and np.isnan(float(exhausted.spin))
+    assert np.isnan(float(exhausted.impulse_rolling))
     traced = jax.jit(lambda v: jc.collide_oblique(jc.Hertz(), friction, contact, v, 0.5).spin)(-1.0)
     assert np.isnan(float(traced))
 

@@ -185,7 +185,7 @@ def _friction(mu, rolling_mu, rolling_stiffness=1e7, rolling_damping=0.0):
 def test_sliding_limit_with_rolling_resistance():
     """Where both slip throughout an elastic impact, the normal impulse is 2·m·v0 and each
     channel's force is its μ times the normal force: ω = ω0 - sign(ω0)·5·(μ + μr)·v0/R,
-    vt = -sign(ω0)·2·μ·v0, Jr = sign(ω0)·2·μr·m·v0; and d ω/d μr = -sign(ω0)·5·v0/R."""
+    vt = -sign(ω0)·2·μ·v0, Jr = sign(ω0)·2·μr·m·v0; and d ω/d μr = -sign(ω0)·5·v0/R (forward mode)."""
     radius, mass, sign = BALL.radius, float(CONTACT.mass), np.sign(SPINS)
     for mu in (0.0, 0.1):
         out = jc.collide_oblique(tsuji(), _friction(mu, 0.05), CONTACT, V0, 0.0, SPINS, rtol=1e-10)
@@ -198,9 +198,8 @@ def test_sliding_limit_with_rolling_resistance():
         fr = _friction(0.1, rolling_mu)
         return jc.collide_oblique(tsuji(), fr, CONTACT, V0, 0.0, SPINS, rtol=1e-10).spin
 
+    # (Reverse mode: `test_forward_and_reverse_agree`, one compile fewer here.)
     np.testing.assert_allclose(jax.jacfwd(spin)(jnp.asarray(0.05)), -sign * 5 * V0 / radius, rtol=1e-8)
-    grad = jax.grad(lambda m: spin(m)[0])(jnp.asarray(0.05))
-    np.testing.assert_allclose(grad, -5 * V0 / radius, rtol=1e-8)
 
 
 def test_no_rolling_resistance_at_mu_r_zero():
@@ -221,16 +220,13 @@ def test_no_rolling_resistance_at_mu_r_zero():
 
 
 def test_captured_and_bad_input():
-    """A captured collision has NaN in every tangential float field, Jr included, and so has an
-    exhausted one; a rolling stiffness without μr is refused."""
+    """A captured collision has NaN in every tangential float field, Jr included (an exhausted
+    one: tests/test_oblique.py); a rolling stiffness without μr is refused."""
     ball, plane = rigid_plane(ALUMINA)
     fr = dataclasses.replace(_friction(0.3, 0.05), stiffness=jnp.asarray(8 * star(ball)[1]))
     contact = jc.Contact.sphere_wall(ball, plane)
     out = jc.collide_oblique(jc.LinearSpringDashpot(1e6, 50.0), fr, contact, 1.0, 0.5, 5.0)
     assert int(out.outcome) == jc.Outcome.CAPTURED
     assert np.isnan(out.impulse_rolling) and np.isnan(out.spin)
-    exhausted = jc.collide_oblique(jc.Hertz(), fr, contact, 1.0, 0.5, 5.0, max_steps=3)
-    assert int(exhausted.outcome) == jc.Outcome.EXHAUSTED
-    assert np.isnan(exhausted.impulse_rolling) and np.isnan(exhausted.spin)
     with pytest.raises(ValueError, match="rolling_stiffness"):
         jc.Friction(mu=0.3, stiffness=1.0, rolling_stiffness=1e5)
