@@ -15,7 +15,7 @@ scaled with a as the contact unloads: Thornton's consistent unloading), and `lin
 (a constant stiffness, a ≡ 1). In slip the force is ft = σ·μ·|f| (f the whole normal force,
 spring and dashpot) and h follows from it.
 
-**Rolling resistance** (LAMMPS's `sds`, optional: `rolling=True`) is a second such channel, on
+**Rolling resistance** (LAMMPS's `sds`, where `rolling_mu` is given) is a second such channel, on
 the rolling velocity vr = R*·(ω_b - ω_a) (in v0; with the spins signed as for the slip) and its
 impulse Jr (in m*·v0): in stick dhr/dt = vr and fr = -κr·hr - Γr·vr, in slip fr = σr·μr·|f|,
 with its own mode. Its torque R*·n×fr (on a; b takes the opposite) moves no centre, and both
