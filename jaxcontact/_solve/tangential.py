@@ -190,6 +190,10 @@ class ScaledOblique(eqx.Module):
         """The rolling dashpot's force Γr·vr."""
         return self.rolling_damping * self.rolling_velocity(y)
 
+    def rolling_stuck(self, y):
+        """The rolling force under stick's law, -κr·hr - Γr·vr."""
+        return self.rolling_elastic(y) - self.rolling_drag(y)
+
     def drag(self, w, us):
         """The tangential dashpot's force xt·Λ·ξ^β·sign(us)|us|^γ (in m*·v0²/D)."""
         n = self.normal
@@ -221,7 +225,7 @@ class ScaledOblique(eqx.Module):
         dh = jnp.where(mode.stick, a_dt * us, 0.0)
         rates = [dt, dw, dz, dh, ft * dt]
         if self.rolling:
-            rolling_stuck = self.rolling_elastic(y) - self.rolling_drag(y)
+            rolling_stuck = self.rolling_stuck(y)
             fr = jnp.where(mode.rolling_stick, rolling_stuck, mode.rolling_sigma * self.rolling_mu * fabs)
             rates += [jnp.where(mode.rolling_stick, dt * self.rolling_velocity(y), 0.0), fr * dt]
         return jnp.stack(rates), inverse, stuck, fabs, a_dt, us
@@ -280,7 +284,7 @@ class ScaledOblique(eqx.Module):
         if not self.rolling:
             return pair
         # The rolling spring's rate under stick's law, -κr·vr·dτ/ds (hr does not enter the rest).
-        rolling_stuck = self.rolling_elastic(y) - self.rolling_drag(y)
+        rolling_stuck = self.rolling_stuck(y)
         rolling_rate = -self.rolling_kappa * self.rolling_velocity(y) * along[0]
         rolling = _condition_pair(
             mode.rolling_stick,
